@@ -1,0 +1,1 @@
+"""The public contract of jettison: topics, messages, the participant base, MCAP reading."""

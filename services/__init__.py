@@ -1,0 +1,1 @@
+"""The services that take part in a run."""

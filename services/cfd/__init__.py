@@ -1,0 +1,1 @@
+"""Our own 3D Euler finite-volume solver on unstructured tetrahedra (Numba)."""

@@ -1,0 +1,1 @@
+"""Meshing: gmsh generation from scenario shapes, and the raw mesh the solver reads."""
