@@ -1,0 +1,104 @@
+"""A small declarative language for scenario tables: keys, types, defaults, checks.
+
+Each table of a scenario file is described by a `Table` of `Key`s; tables of named
+entries (bodies, joints, ...) by `NamedTables`; tables whose `kind` picks the keys
+by `Variant`. Validation walks the parsed TOML and the spec together, filling in
+defaults, so that every error can name the file, the dotted key and the value.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot run; the message names the file, key and value."""
+
+    def __init__(self, file: str, key: str, value: Any, problem: str):
+        self.file, self.key, self.value, self.problem = file, key, value, problem
+        super().__init__(f"{file}: {key} = {value!r}: {problem}")
+
+
+Check = Callable[[Any], str | None]  # returns the problem, or None when the value is fine
+REQUIRED = object()
+
+
+def positive(value: Any) -> str | None:
+    return None if value > 0 else "must be > 0"
+
+
+def non_negative(value: Any) -> str | None:
+    return None if value >= 0 else "must be >= 0"
+
+
+def one_of(*choices: str) -> Check:
+    def check(value: Any) -> str | None:
+        return None if value in choices else f"must be one of {', '.join(choices)}"
+
+    return check
+
+
+def vector(n: int) -> Check:
+    def check(value: Any) -> str | None:
+        return None if len(value) == n else f"must have {n} components"
+
+    return check
+
+
+def nonzero_vector(value: Any) -> str | None:
+    return None if math.hypot(*value) > 0 else "must not be the zero vector"
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key: its type ('float', 'int', 'str', 'bool', 'floats', 'strs', 'matrix', 'tables'),
+    default (REQUIRED for none), checks, and for `tables` the spec of each element."""
+
+    type: str
+    default: Any = REQUIRED
+    checks: tuple[Check, ...] = ()
+    doc: str = ""
+    element: Any = None  # spec of each element of a list of tables
+
+
+@dataclass(frozen=True)
+class Table:
+    keys: dict[str, Any]  # name -> Key | Table | NamedTables | Variant
+    optional: bool = False  # an absent optional table stays absent
+
+
+@dataclass(frozen=True)
+class NamedTables:
+    """A table of user-named entries, each validated by `entry`."""
+
+    entry: Any
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A table whose `kind` key selects which keys it may have."""
+
+    kinds: dict[str, Table]
+    default_kind: str | None = None
+
+
+@dataclass
+class Context:
+    file: str
+    path: list[str] = field(default_factory=list)
+
+    def key(self, name: str | int) -> str:
+        return ".".join([*self.path, str(name)]) if not isinstance(name, int) else (
+            ".".join(self.path) + f"[{name}]")
+
+    def error(self, name: str | int, value: Any, problem: str) -> ScenarioError:
+        return ScenarioError(self.file, self.key(name), value, problem)
+
+    def child(self, name: str | int) -> Context:
+        step = str(name) if not isinstance(name, int) else f"[{name}]"
+        if isinstance(name, int) and self.path:
+            return Context(self.file, [*self.path[:-1], self.path[-1] + step])
+        return Context(self.file, [*self.path, step])
