@@ -1,0 +1,107 @@
+"""Bodies to mesh: each scenario body's shape in its body frame, placed at a pose.
+
+A pose is the CM position in world (m) and the orientation quaternion (w, x, y, z),
+scalar first, that rotates body-frame vectors into world:
+    x_world = position_world + R(q) x_body.
+At t = 0 the body frame is parallel to world with its origin at `cm_world`, so the
+default pose is (cm_world, (1, 0, 0, 0)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from jettison.interface.shapes import RevolutionShape, revolution_from_scenario
+
+from .errors import MeshInputError
+
+IMPORTED_KINDS = ("stl", "step")
+SHAPE_KINDS = ("revolution", *IMPORTED_KINDS)
+
+
+@dataclass(frozen=True)
+class PlacedBody:
+    """One body's geometry (body frame) and its current pose."""
+
+    name: str
+    kind: str  # "revolution", "stl" or "step"
+    cm_reference_world: np.ndarray  # (3,) m, CM at t = 0: the body frame's origin then
+    position_world: np.ndarray  # (3,) m, current CM
+    rotation: np.ndarray  # (3, 3) body -> world
+    revolution: RevolutionShape | None = None
+    file: Path | None = None  # imported geometry, coordinates in world at t = 0
+    scale: float = 1.0  # file units -> m
+
+    def to_world(self, points_body: np.ndarray) -> np.ndarray:
+        return np.atleast_2d(points_body) @ self.rotation.T + self.position_world
+
+    def to_body(self, points_world: np.ndarray) -> np.ndarray:
+        return (np.atleast_2d(points_world) - self.position_world) @ self.rotation
+
+
+def quaternion_to_matrix(q_wxyz) -> np.ndarray:
+    """Rotation matrix of a quaternion (w, x, y, z), scalar first; normalised first."""
+    q = np.asarray(q_wxyz, dtype=float)
+    norm = np.linalg.norm(q)
+    if q.shape != (4,) or not np.isfinite(norm) or norm < 1e-12:
+        raise MeshInputError(f"orientation quaternion (w, x, y, z) must be 4 finite numbers, "
+                             f"not zero: got {q_wxyz!r}")
+    w, x, y, z = q / norm
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def placed_bodies(scenario: dict, poses: dict | None = None) -> list[PlacedBody]:
+    """All scenario bodies with a shape, at `poses` (default: their t = 0 poses)."""
+    bodies = scenario.get("bodies", {})
+    if not bodies:
+        raise MeshInputError("scenario has no [bodies] to mesh")
+    poses = dict(poses or {})
+    unknown = set(poses) - set(bodies)
+    if unknown:
+        raise MeshInputError(f"poses given for unknown bodies {sorted(unknown)}; "
+                             f"bodies are {sorted(bodies)}")
+    placed = []
+    for name, table in bodies.items():
+        if "shape" not in table:
+            continue
+        placed.append(_place(name, table, poses.get(name)))
+    return placed
+
+
+def _place(name: str, table: dict, pose) -> PlacedBody:
+    cm = np.asarray(table["cm_world"], dtype=float)
+    if pose is None:
+        position, rotation = cm, np.eye(3)
+    else:
+        position = np.asarray(pose[0], dtype=float)
+        if position.shape != (3,) or not np.all(np.isfinite(position)):
+            raise MeshInputError(f"poses[{name!r}] position_world must be 3 finite numbers, "
+                                 f"got {pose[0]!r}")
+        rotation = quaternion_to_matrix(pose[1])
+    shape = table["shape"]
+    kind = shape.get("kind")
+    if kind == "revolution":
+        return PlacedBody(name, kind, cm, position, rotation,
+                          revolution=revolution_from_scenario(shape, cm))
+    if kind in IMPORTED_KINDS:
+        if "file" not in shape:
+            raise MeshInputError(f"bodies.{name}.shape: kind = {kind!r} needs a `file`")
+        path = Path(shape["file"])
+        if not path.is_file():
+            raise MeshInputError(f"bodies.{name}.shape.file = {str(path)!r}: no such file")
+        return PlacedBody(name, kind, cm, position, rotation, file=path,
+                          scale=float(shape.get("scale", 1.0)))
+    raise MeshInputError(f"bodies.{name}.shape.kind = {kind!r} is not one of {SHAPE_KINDS}")
+
+
+def revolution_world_axis(body: PlacedBody) -> tuple[np.ndarray, np.ndarray]:
+    """Nose point and unit axis of a revolution body at its current pose, world."""
+    shape = body.revolution
+    return body.to_world(shape.nose_body)[0], body.rotation @ shape.axis_body

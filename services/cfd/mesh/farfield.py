@@ -1,0 +1,113 @@
+"""The far-field box: extents from the bodies' size and the Mach number.
+
+Scenario keys, table `[cfd]`, all in metres, all optional:
+
+| key                   | meaning                                              | default |
+|-----------------------|------------------------------------------------------|---------|
+| `farfield_upstream`   | inflow face ahead of the most upstream body point    | 0.1 L   |
+| `farfield_downstream` | outflow face behind the most downstream body point   | 0.25 L  |
+| `farfield_lateral`    | side faces beyond the bodies' bounding box in y, z   | see below |
+
+L is the bodies' streamwise (x) extent at t = 0. The box is fixed by the t = 0
+poses, so that meshes regenerated during a run share one domain; a body that moves
+out of it is refused.
+
+Default lateral extent: the Mach cone from the most upstream point must leave
+through the outflow face, not through a side face, so that no reflected shock
+comes back onto the bodies. Its half-angle is mu = asin(1/M) (38.7 deg at M 1.6);
+over the streamwise run L + downstream it spreads (L + downstream) tan(mu). The
+default is that distance times `MACH_CONE_MARGIN` (the bow shock of a finite body is
+somewhat steeper than the Mach cone near the nose), measured from the bounding box
+(conservative: the nose lies inside the box). At M 1.6 on the standard case:
+upstream 1.9 m, downstream 4.75 m, lateral 20.9 m. For M <= 1 the default is 2 L
+on every side (a subsonic far field needs distance, not a cone).
+
+The box is aligned with x; the free stream must be along +x (`flow.direction_world`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bodies import PlacedBody
+from .errors import MeshInputError
+
+MACH_CONE_MARGIN = 1.1
+UPSTREAM_FRACTION = 0.1
+DOWNSTREAM_FRACTION = 0.25
+SUBSONIC_FRACTION = 2.0
+SYMMETRY_AXES = {"y": 1, "z": 2}
+
+
+@dataclass(frozen=True)
+class FarField:
+    lower: np.ndarray  # (3,) m, box corner, world
+    upper: np.ndarray  # (3,) m
+    upstream: float
+    downstream: float
+    lateral: float
+
+    def contains(self, points_world: np.ndarray, slack: float) -> bool:
+        return bool(np.all(points_world >= self.lower - slack)
+                    and np.all(points_world <= self.upper + slack))
+
+
+def reference_bounds(bodies: list[PlacedBody], imported_bounds: dict) -> np.ndarray:
+    """Axis-aligned (2, 3) bounds of all bodies at t = 0 (world)."""
+    boxes = []
+    for body in bodies:
+        if body.revolution is not None:
+            points = body.revolution.surface_samples(64, 32) + body.cm_reference_world
+            boxes.append(np.vstack([points.min(axis=0), points.max(axis=0)]))
+        else:
+            boxes.append(imported_bounds[body.name])
+    boxes = np.array(boxes)
+    return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+
+
+def far_field_box(scenario: dict, bounds: np.ndarray, symmetry: tuple[str, ...]) -> FarField:
+    """The box from the scenario's [cfd] keys, defaults from L and the Mach number."""
+    flow = scenario.get("flow", {})
+    direction = np.asarray(flow.get("direction_world", [1.0, 0.0, 0.0]), dtype=float)
+    if np.linalg.norm(direction / np.linalg.norm(direction) - [1.0, 0.0, 0.0]) > 1e-9:
+        raise MeshInputError(f"flow.direction_world = {direction.tolist()}: the far-field box "
+                             "is aligned with x and needs the free stream along +x")
+    cfd = scenario.get("cfd", {})
+    length = float(bounds[1, 0] - bounds[0, 0])
+    mach = float(flow.get("mach", 0.0))
+    upstream = _positive(cfd, "farfield_upstream", _default_upstream(length, mach))
+    downstream = _positive(cfd, "farfield_downstream", _default_downstream(length, mach))
+    lateral = _positive(cfd, "farfield_lateral", _default_lateral(length, downstream, mach))
+    lower = bounds[0] - [upstream, lateral, lateral]
+    upper = bounds[1] + [downstream, lateral, lateral]
+    for axis in symmetry:
+        lower[SYMMETRY_AXES[axis]] = 0.0
+    return FarField(lower, upper, upstream, downstream, lateral)
+
+
+def _default_upstream(length: float, mach: float) -> float:
+    return (UPSTREAM_FRACTION if mach > 1.0 else SUBSONIC_FRACTION) * length
+
+
+def _default_downstream(length: float, mach: float) -> float:
+    return (DOWNSTREAM_FRACTION if mach > 1.0 else SUBSONIC_FRACTION) * length
+
+
+def _default_lateral(length: float, downstream: float, mach: float) -> float:
+    if mach <= 1.0:
+        return SUBSONIC_FRACTION * length
+    mach_angle = np.arcsin(1.0 / mach)
+    return MACH_CONE_MARGIN * (length + downstream) * np.tan(mach_angle)
+
+
+def _positive(table: dict, key: str, default: float) -> float:
+    value = table.get(key, default)
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise MeshInputError(f"cfd.{key} = {value!r} must be a number of metres") from None
+    if not value > 0.0:
+        raise MeshInputError(f"cfd.{key} = {value!r} must be > 0 m")
+    return value

@@ -1,0 +1,197 @@
+"""Scenario geometry -> tetrahedral fluid mesh (gmsh), as the solver's RawMesh.
+
+    mesh = generate_mesh(scenario, preset="coarse", poses={"booster_right": (p, q)})
+
+`scenario` is the parsed scenario TOML (config/standard.toml), `poses` maps body
+name -> (CM position in world (3,), orientation quaternion (w, x, y, z) (4,)); bodies
+not named stay at their t = 0 poses (CM at `cm_world`, identity rotation).
+
+Steps: body solids (occ_geometry) at their poses, the far-field box (farfield),
+reduced by the symmetry planes (symmetry), minus the bodies; a size field that
+resolves walls and the gaps between bodies (sizing); gmsh's Delaunay tetrahedra;
+then orientation is fixed from the node coordinates (topology) and quality
+measured (quality). The preset table below holds every size parameter.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import gmsh
+import numpy as np
+
+from .bodies import PlacedBody, placed_bodies
+from .errors import MeshInputError
+from .extract import mesh_arrays
+from .farfield import FarField, far_field_box, reference_bounds
+from .occ_geometry import (body_solid, boundary_surface_kinds, fluid_volume, gmsh_model,
+                           imported_reference_bounds)
+from .quality import quality_summary
+from .raw import Patch, RawMesh
+from .sizing import make_size_callback
+from .symmetry import SymmetryError, bodies_in_domain, symmetry_planes
+from .topology import orient_boundary, orient_tets
+
+# Size parameters (m) of each preset, see sizing.py for the formula:
+#   h_wall      edge length on the body surfaces
+#   h_gap       edge length in narrow channels between bodies (the 0.05 m gap)
+#   gap_factor  edge length / local channel width, above h_gap
+#   growth      increase of edge length per metre of distance from the nearest body
+#   h_far       largest edge length (far field)
+PRESETS = {
+    "coarse": {"h_wall": 0.16, "h_gap": 0.05, "gap_factor": 0.5, "growth": 0.25, "h_far": 2.5},
+    "medium": {"h_wall": 0.11, "h_gap": 0.035, "gap_factor": 0.4, "growth": 0.2, "h_far": 2.0},
+    "fine": {"h_wall": 0.08, "h_gap": 0.025, "gap_factor": 0.33, "growth": 0.16, "h_far": 1.6},
+}
+GEOMETRY_TOLERANCE = 1e-6  # m, for recognising box faces and wall surfaces
+WALL_MATCH_TOLERANCE = 1e-4  # m, median |signed distance| of a wall's nodes to its body
+
+
+def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = None) -> RawMesh:
+    """Tetrahedral mesh of the fluid around the scenario's bodies at `poses`."""
+    started = time.perf_counter()
+    sizes = preset_sizes(preset)
+    planes = symmetry_planes(scenario)
+    bodies = placed_bodies(scenario, poses)
+    with gmsh_model("jettison_fluid", threads=_threads()):
+        box = _far_field(scenario, bodies, planes)
+        meshed, mirror_of = bodies_in_domain(bodies, planes)
+        _check_inside(meshed, box, planes)
+        solids = [body_solid(body) for body in meshed]
+        occ_synchronize()
+        _check_imported_symmetry(meshed, solids, planes)
+        fluid = fluid_volume(box, solids)
+        kinds = boundary_surface_kinds(fluid, box, planes, GEOMETRY_TOLERANCE)
+        _mesh_volume(meshed, sizes)
+        surfaces = sorted(kinds)
+        nodes, tets, faces, owner = mesh_arrays(fluid, surfaces)
+    surface_patch, patches = _patches(nodes, faces, owner, surfaces, kinds, meshed, planes)
+    tets = orient_tets(nodes, tets)
+    faces = orient_boundary(tets, faces, len(nodes))
+    info = quality_summary(nodes, tets)
+    info.update(preset=preset, sizes=dict(sizes), generation_s=time.perf_counter() - started,
+                farfield={"lower_m": box.lower.tolist(), "upper_m": box.upper.tolist(),
+                          "upstream_m": box.upstream, "downstream_m": box.downstream,
+                          "lateral_m": box.lateral},
+                mirror_of=mirror_of, bodies=[body.name for body in meshed])
+    return RawMesh(nodes=nodes, tets=tets, boundary_faces=faces,
+                   boundary_patch=surface_patch[owner].astype(np.int32), patches=patches,
+                   symmetry_planes=planes, info=info)
+
+
+def preset_sizes(preset: str) -> dict:
+    if preset not in PRESETS:
+        raise MeshInputError(f"cfd.preset = {preset!r} is not one of {sorted(PRESETS)}")
+    return PRESETS[preset]
+
+
+def occ_synchronize() -> None:
+    gmsh.model.occ.synchronize()
+
+
+def _threads() -> int:
+    return max(1, min(4, os.cpu_count() or 1))
+
+
+def _far_field(scenario: dict, bodies: list[PlacedBody], planes) -> FarField:
+    imported = {b.name: imported_reference_bounds(b) for b in bodies if b.revolution is None}
+    return far_field_box(scenario, reference_bounds(bodies, imported), planes)
+
+
+def _check_inside(bodies: list[PlacedBody], box: FarField, planes) -> None:
+    """Every body at its current pose inside the box (a cut body may touch its plane)."""
+    inner_lower = box.lower.copy()
+    for body in bodies:
+        if body.revolution is None:
+            continue
+        points = body.to_world(body.revolution.surface_samples(64, 32))
+        for plane in planes:
+            inner_lower["xyz".index(plane)] = points[:, "xyz".index(plane)].min()
+        if not (np.all(points >= inner_lower) and np.all(points <= box.upper)):
+            raise MeshInputError(f"body {body.name!r} at CM {body.position_world.tolist()} m "
+                                 f"leaves the far-field box {box.lower.tolist()} .. "
+                                 f"{box.upper.tolist()} m; enlarge cfd.farfield_*")
+
+
+def _check_imported_symmetry(bodies, solids, planes) -> None:
+    """An imported body on a symmetry plane must at least have a symmetric bounding box."""
+    for body, solid in zip(bodies, solids, strict=True):
+        if body.revolution is not None:
+            continue
+        bounds = np.array(gmsh.model.getBoundingBox(3, solid)).reshape(2, 3)
+        for plane in planes:
+            axis = "xyz".index(plane)
+            if abs(bounds[0, axis] + bounds[1, axis]) > 1e-3 * np.ptp(bounds[:, axis]):
+                raise SymmetryError(f"cfd.symmetry = [{plane!r}]: imported body {body.name!r} "
+                                    f"is not symmetric about {plane} = 0 (extent "
+                                    f"{bounds[:, axis].tolist()} m)")
+
+
+def _mesh_volume(bodies: list[PlacedBody], sizes: dict) -> None:
+    """Size field and options, then 2D and 3D meshing."""
+    option = gmsh.option.setNumber
+    option("Mesh.MeshSizeFromPoints", 0)
+    option("Mesh.MeshSizeFromCurvature", 0)
+    option("Mesh.MeshSizeExtendFromBoundary", 0)
+    option("Mesh.MeshSizeMax", sizes["h_far"])
+    option("Mesh.MeshSizeMin", sizes["h_gap"] * 0.5)
+    option("Mesh.Algorithm", 6)  # Frontal-Delaunay surfaces
+    option("Mesh.Algorithm3D", 1)  # Delaunay volume
+    option("Mesh.Optimize", 1)
+    gmsh.model.mesh.setSizeCallback(make_size_callback(bodies, sizes))
+    _imported_size_field(bodies, sizes)
+    gmsh.model.mesh.generate(3)
+
+
+def _imported_size_field(bodies: list[PlacedBody], sizes: dict) -> None:
+    """Imported bodies: a sampled distance from their surfaces, wall growth only."""
+    imported = [b for b in bodies if b.revolution is None]
+    if not imported:
+        return
+    walls = [tag for _, tag in gmsh.model.getEntities(2)]  # filtered by the Threshold's reach
+    field = gmsh.model.mesh.field
+    distance = field.add("Distance")
+    field.setNumbers(distance, "SurfacesList", walls)
+    field.setNumber(distance, "Sampling", 100)
+    threshold = field.add("Threshold")
+    field.setNumber(threshold, "InField", distance)
+    field.setNumber(threshold, "SizeMin", sizes["h_wall"])
+    field.setNumber(threshold, "SizeMax", sizes["h_far"])
+    field.setNumber(threshold, "DistMin", 0.0)
+    field.setNumber(threshold, "DistMax", (sizes["h_far"] - sizes["h_wall"]) / sizes["growth"])
+    field.setAsBackgroundMesh(threshold)
+
+
+def _patches(nodes, faces, owner, surfaces, kinds, bodies, planes):
+    """Patch list (one wall per body, farfield, symmetry planes) and each surface's patch."""
+    patches = [Patch(name=b.name, kind="wall", body=b.name) for b in bodies]
+    patches.append(Patch(name="farfield", kind="farfield"))
+    patches += [Patch(name=f"symmetry_{p}", kind="symmetry") for p in planes]
+    index = {p.name: i for i, p in enumerate(patches)}
+    surface_patch = np.empty(len(surfaces), dtype=np.int32)
+    for i, surface in enumerate(surfaces):
+        kind = kinds[surface]
+        if kind == "wall":
+            kind = _wall_owner(nodes[np.unique(faces[owner == i])], bodies)
+        surface_patch[i] = index[kind]
+    return surface_patch, patches
+
+
+def _wall_owner(points_world: np.ndarray, bodies: list[PlacedBody]) -> str:
+    """The body whose surface the points lie on (median |signed distance| smallest)."""
+    sample = points_world[:: max(1, len(points_world) // 200)]
+    best, best_distance = None, np.inf
+    for body in bodies:
+        if body.revolution is None:
+            continue
+        distance = np.median(np.abs(body.revolution.signed_distance(body.to_body(sample))))
+        if distance < best_distance:
+            best, best_distance = body.name, distance
+    if best_distance <= WALL_MATCH_TOLERANCE:
+        return best
+    imported = [b for b in bodies if b.revolution is None]
+    if len(imported) == 1:
+        return imported[0].name
+    raise MeshInputError(f"a wall surface lies on no body (nearest {best!r} at "
+                         f"{best_distance:.3g} m); cannot tell imported bodies apart")

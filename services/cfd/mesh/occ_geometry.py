@@ -1,0 +1,168 @@
+"""gmsh OpenCASCADE geometry: body solids at their poses, cut from the far-field box.
+
+A body of revolution is the revolution through 2 pi of its closed meridian polygon
+(nose -> profile -> base rim -> axis), so its faces are exactly the cones and
+cylinders of the piecewise-linear profile, with a flat base. It is built in the body
+frame and moved rigidly (x_world = p + R x_body, rotation about the CM) before the
+boolean cut. Imported bodies: STEP through OCC `importShapes`, coordinates in world
+at t = 0 times `shape.scale`. STL is not supported yet (an STL is a triangle soup,
+not an OCC solid: it would need `classifySurfaces`/`createGeometry` and a discrete
+boolean); it is refused with a clear error.
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+import gmsh
+import numpy as np
+
+from .bodies import PlacedBody
+from .errors import MeshInputError
+from .farfield import SYMMETRY_AXES, FarField
+
+occ = gmsh.model.occ
+
+
+@contextlib.contextmanager
+def gmsh_model(name: str, threads: int):
+    """A fresh gmsh model; gmsh is initialised and finalised here unless already running."""
+    owner = not gmsh.isInitialized()
+    if owner:
+        gmsh.initialize(readConfigFiles=False)
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.option.setNumber("General.NumThreads", threads)
+    gmsh.model.add(name)
+    try:
+        yield
+    finally:
+        gmsh.model.mesh.removeSizeCallback()
+        gmsh.model.remove()
+        if owner:
+            gmsh.finalize()
+
+
+def body_solid(body: PlacedBody) -> int:
+    """Volume tag of one body's solid, placed at its current pose."""
+    tag = _revolution_solid(body) if body.revolution is not None else _imported_solid(body)
+    _move_rigidly(tag, body)
+    return tag
+
+
+def _move_rigidly(tag: int, body: PlacedBody) -> None:
+    """Body frame -> world: rotate about the CM (body origin), then translate.
+
+    Rotation and translation keep the exact OCC surfaces (cones stay cones);
+    `affineTransform` would go through a general transform that approximates them.
+    """
+    axis, angle = rotation_axis_angle(body.rotation)
+    if angle > 0.0:
+        occ.rotate([(3, tag)], 0.0, 0.0, 0.0, *axis, angle)
+    occ.translate([(3, tag)], *body.position_world)
+
+
+def rotation_axis_angle(rotation: np.ndarray) -> tuple[np.ndarray, float]:
+    """Unit axis and angle (rad) of a rotation matrix (angle 0 -> axis x)."""
+    angle = float(np.arccos(np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)))
+    if angle < 1e-15:
+        return np.array([1.0, 0.0, 0.0]), 0.0
+    if np.pi - angle < 1e-6:
+        # Near 180 deg the skew part vanishes: axis from the symmetric part, R = 2 a a^T - I.
+        column = np.argmax(np.diag(rotation))
+        axis = (rotation[:, column] + np.eye(3)[column]) / 2.0
+        return axis / np.linalg.norm(axis), angle
+    skew = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
+                     rotation[1, 0] - rotation[0, 1]])
+    return skew / np.linalg.norm(skew), angle
+
+
+def _revolution_solid(body: PlacedBody) -> int:
+    shape = body.revolution
+    outline = shape.meridian_polyline()
+    radial = _perpendicular(shape.axis_body)
+    corners = shape.nose_body + outline[:, :1] * shape.axis_body + outline[:, 1:] * radial
+    corners = _drop_repeats(corners)
+    points = [occ.addPoint(*c) for c in corners]
+    lines = [occ.addLine(points[i], points[(i + 1) % len(points)]) for i in range(len(points))]
+    face = occ.addPlaneSurface([occ.addCurveLoop(lines)])
+    made = occ.revolve([(2, face)], *shape.nose_body, *shape.axis_body, 2.0 * np.pi)
+    occ.remove([(2, face)], recursive=True)
+    volumes = [tag for dim, tag in made if dim == 3]
+    if len(volumes) != 1:
+        raise MeshInputError(f"body {body.name!r}: revolving its profile gave {len(volumes)} "
+                             "solids, expected 1")
+    return volumes[0]
+
+
+def _imported_solid(body: PlacedBody) -> int:
+    if body.kind == "stl":
+        raise MeshInputError(f"bodies.{body.name}.shape.kind = 'stl' is not supported yet "
+                             "(TODO: discrete geometry); convert the file to STEP")
+    made = occ.importShapes(str(body.file), highestDimOnly=True)
+    volumes = [(dim, tag) for dim, tag in made if dim == 3]
+    if len(volumes) == 0:
+        raise MeshInputError(f"bodies.{body.name}.shape.file = {str(body.file)!r} holds no solid")
+    if len(volumes) > 1:
+        volumes, _ = occ.fuse(volumes[:1], volumes[1:])
+    if body.scale != 1.0:
+        occ.dilate(volumes, 0.0, 0.0, 0.0, body.scale, body.scale, body.scale)
+    occ.translate(volumes, *(-body.cm_reference_world))  # file is world at t = 0
+    return volumes[0][1]
+
+
+def imported_reference_bounds(body: PlacedBody) -> np.ndarray:
+    """(2, 3) world bounds at t = 0 of an imported body (imports it, then removes it)."""
+    tag = _imported_solid(body)
+    occ.synchronize()
+    box = np.array(occ.getBoundingBox(3, tag)).reshape(2, 3) + body.cm_reference_world
+    occ.remove([(3, tag)], recursive=True)
+    return box
+
+
+def fluid_volume(box: FarField, solids: list[int]) -> int:
+    """The far-field box minus every body solid: the fluid's volume tag."""
+    size = box.upper - box.lower
+    domain = occ.addBox(*box.lower, *size)
+    if not solids:
+        occ.synchronize()
+        return domain
+    made, _ = occ.cut([(3, domain)], [(3, tag) for tag in solids])
+    occ.synchronize()
+    volumes = [tag for dim, tag in made if dim == 3]
+    if len(volumes) != 1:
+        raise MeshInputError(f"the fluid domain split into {len(volumes)} pieces: a body "
+                             "encloses fluid or touches another")
+    return volumes[0]
+
+
+def boundary_surface_kinds(fluid: int, box: FarField, symmetry: tuple[str, ...],
+                           tolerance: float) -> dict[int, str]:
+    """{surface tag: "farfield" | "symmetry_<axis>" | "wall"} for the fluid's boundary."""
+    kinds = {}
+    planes = [(axis, box.lower[axis], "lower") for axis in range(3)] + \
+        [(axis, box.upper[axis], "upper") for axis in range(3)]
+    for _, tag in gmsh.model.getBoundary([(3, fluid)], oriented=False):
+        bounds = np.array(gmsh.model.getBoundingBox(2, tag)).reshape(2, 3)
+        kinds[tag] = "wall"
+        for axis, value, side in planes:
+            if np.all(np.abs(bounds[:, axis] - value) < tolerance):
+                is_symmetry = side == "lower" and any(SYMMETRY_AXES[p] == axis for p in symmetry)
+                kinds[tag] = f"symmetry_{'xyz'[axis]}" if is_symmetry else "farfield"
+    return kinds
+
+
+def _perpendicular(axis: np.ndarray) -> np.ndarray:
+    helper = np.array([0.0, 0.0, 1.0]) if abs(axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    radial = np.cross(axis, helper)
+    return radial / np.linalg.norm(radial)
+
+
+def _drop_repeats(points: np.ndarray) -> np.ndarray:
+    """Remove consecutive duplicate corners (a zero-length segment repeats a point)."""
+    keep = [points[0]]
+    for point in points[1:]:
+        if np.linalg.norm(point - keep[-1]) > 1e-12:
+            keep.append(point)
+    if len(keep) > 1 and np.linalg.norm(keep[0] - keep[-1]) <= 1e-12:
+        keep.pop()
+    return np.array(keep)

@@ -1,0 +1,61 @@
+"""Tetrahedron volume and shape quality, as Numba kernels over the mesh arrays.
+
+Signed volume:  V = (b - a) . ((c - a) x (d - a)) / 6, positive when (a, b, c, d)
+is positively oriented (d on the side of triangle abc toward which (b-a)x(c-a) points).
+
+Mean-ratio quality (Liu & Joe 1994):  q = 12 (3 |V|)^(2/3) / sum of the six squared
+edge lengths. q = 1 for a regular tetrahedron, q -> 0 for a flat (sliver, needle,
+cap) one, and q is invariant to scaling.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, parallel=True)
+def tet_volumes(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
+    """Signed volume (m³) of every tetrahedron, (M,)."""
+    out = np.empty(tets.shape[0])
+    for k in prange(tets.shape[0]):
+        a, b, c, d = nodes[tets[k, 0]], nodes[tets[k, 1]], nodes[tets[k, 2]], nodes[tets[k, 3]]
+        u, v, w = b - a, c - a, d - a
+        out[k] = (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+                  + u[2] * (v[0] * w[1] - v[1] * w[0])) / 6.0
+    return out
+
+
+@njit(cache=True, parallel=True)
+def tet_mean_ratio(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
+    """Mean-ratio quality of every tetrahedron in [0, 1], 1 = regular, (M,)."""
+    out = np.empty(tets.shape[0])
+    for k in prange(tets.shape[0]):
+        p = nodes[tets[k]]
+        u, v, w = p[1] - p[0], p[2] - p[0], p[3] - p[0]
+        volume = abs(u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+                     + u[2] * (v[0] * w[1] - v[1] * w[0])) / 6.0
+        edges2 = 0.0
+        for i in range(4):
+            for j in range(i + 1, 4):
+                e = p[j] - p[i]
+                edges2 += e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
+        out[k] = 12.0 * (3.0 * volume) ** (2.0 / 3.0) / edges2 if edges2 > 0.0 else 0.0
+    return out
+
+
+def quality_summary(nodes: np.ndarray, tets: np.ndarray) -> dict:
+    """Cell count, volume range and mean-ratio range, for RawMesh.info."""
+    volumes = tet_volumes(nodes, tets)
+    quality = tet_mean_ratio(nodes, tets)
+    return {
+        "cells": int(tets.shape[0]),
+        "nodes": int(nodes.shape[0]),
+        "volume_min_m3": float(volumes.min()),
+        "volume_max_m3": float(volumes.max()),
+        "volume_total_m3": float(volumes.sum()),
+        "quality_min": float(quality.min()),
+        "quality_max": float(quality.max()),
+        "quality_mean": float(quality.mean()),
+        "quality_below_0p1": int(np.count_nonzero(quality < 0.1)),
+    }
