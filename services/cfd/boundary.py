@@ -1,0 +1,57 @@
+"""Boundary conditions as ghost states on the far side of each boundary face.
+
+The flux through a boundary face is the Riemann flux between the (reconstructed)
+interior state and the ghost state, so every boundary speaks the same upwind language.
+Normals point out of the fluid; v_g is the face's normal grid speed.
+
+- wall (slip, moving): the mirror state relative to the wall, u_g = u - 2 (u·n - v_g) n,
+  same rho and p. The Riemann problem is then symmetric, its contact speed is the
+  wall's: no mass crosses, the momentum flux is p* n, the energy flux p* v_g.
+- symmetry: the same mirror with v_g = 0.
+- farfield: characteristic (Riemann-invariant) state. Supersonic inflow takes the free
+  stream, supersonic outflow the interior; subsonic uses R+ = q_i + 2 a_i/(gamma-1)
+  from inside, R- = q_inf - 2 a_inf/(gamma-1) from outside, q_b = (R+ + R-)/2,
+  a_b = (gamma-1)(R+ - R-)/4, with entropy and tangential velocity from the upwind side.
+"""
+
+from numba import njit
+
+from .preprocess import FARFIELD, SYMMETRY, WALL
+
+BOUNDARY_KINDS = {"wall": WALL, "farfield": FARFIELD, "symmetry": SYMMETRY}
+
+
+@njit(cache=True, inline="always")
+def _farfield(r, u, v, w, p, nx, ny, nz, vgn, winf, gamma):
+    ai = (gamma * p / r) ** 0.5
+    qi = u * nx + v * ny + w * nz - vgn
+    if qi >= ai:
+        return r, u, v, w, p
+    ri, ui, vi, wi, pinf = winf[0], winf[1], winf[2], winf[3], winf[4]
+    if qi <= -ai:
+        return ri, ui, vi, wi, pinf
+    ainf = (gamma * pinf / ri) ** 0.5
+    qinf = ui * nx + vi * ny + wi * nz - vgn
+    rplus = qi + 2.0 * ai / (gamma - 1.0)
+    rminus = qinf - 2.0 * ainf / (gamma - 1.0)
+    qb = 0.5 * (rplus + rminus)
+    ab = 0.25 * (gamma - 1.0) * (rplus - rminus)
+    if qb > 0.0:
+        s, ur, vr, wr = p / r**gamma, u, v, w
+    else:
+        s, ur, vr, wr = pinf / ri**gamma, ui, vi, wi
+    rb = (ab * ab / (gamma * s)) ** (1.0 / (gamma - 1.0))
+    pb = rb * ab * ab / gamma
+    dq = qb + vgn - (ur * nx + vr * ny + wr * nz)
+    return rb, ur + dq * nx, vr + dq * ny, wr + dq * nz, pb
+
+
+@njit(cache=True, inline="always")
+def ghost_state(kind, r, u, v, w, p, nx, ny, nz, vgn, winf, gamma):
+    """Ghost primitive state (rho, u, v, w, p) across a boundary face of `kind`."""
+    if kind == FARFIELD:
+        return _farfield(r, u, v, w, p, nx, ny, nz, vgn, winf, gamma)
+    if kind == SYMMETRY:
+        vgn = 0.0
+    q2 = 2.0 * (u * nx + v * ny + w * nz - vgn)
+    return r, u - q2 * nx, v - q2 * ny, w - q2 * nz, p

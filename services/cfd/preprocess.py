@@ -1,0 +1,149 @@
+"""RawMesh -> FVMesh: the cell-centred finite-volume view of a tetrahedral mesh.
+
+Cells are the tetrahedra. Each triangle shared by two tets is an interior face, owned
+by one (`face_owner`) with the other as `face_neighbour`; its unit normal points from
+owner to neighbour. Each triangle seen by one tet only is a boundary face (normal out
+of the fluid) and must be one of RawMesh.boundary_faces, which gives its patch.
+Interior faces come first (0 .. n_interior-1), then the boundary faces.
+
+Per cell the four faces are listed in `cell_faces` with `cell_face_sign` = +1 where the
+cell owns the face (its outward normal is +n) and -1 otherwise; `cell_neighbours` holds
+the cell across each face or -1 at the boundary. The solver's cell loops gather over
+these four slots, so no loop scatters to two cells (race-free under prange).
+All of this is vectorised numpy: a sort of face keys, no Python loops over cells.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import CfdInputError
+from .mesh.raw import PATCH_KINDS, Patch, RawMesh
+
+# Boundary kinds in the face-kind array (interior faces are -1).
+WALL, FARFIELD, SYMMETRY = 0, 1, 2
+KIND_CODES = {"wall": WALL, "farfield": FARFIELD, "symmetry": SYMMETRY}
+
+# The face of a tet opposite each vertex.
+_TET_FACES = np.array([[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]])
+
+
+@dataclass
+class FVMesh:
+    nodes: np.ndarray  # (N, 3) m, world
+    tets: np.ndarray  # (M, 4)
+    cell_volume: np.ndarray  # (M,) m³
+    cell_centroid: np.ndarray  # (M, 3) m, world
+    face_owner: np.ndarray  # (F,) int64
+    face_neighbour: np.ndarray  # (F,) int64, -1 at the boundary
+    face_normal: np.ndarray  # (F, 3) unit, owner -> neighbour (out of the fluid at the boundary)
+    face_area: np.ndarray  # (F,) m²
+    face_centroid: np.ndarray  # (F, 3) m, world
+    face_kind: np.ndarray  # (F,) int64: -1 interior, WALL, FARFIELD, SYMMETRY
+    face_patch: np.ndarray  # (F,) int64: index into patches, -1 interior
+    n_interior: int
+    cell_faces: np.ndarray  # (M, 4) int64
+    cell_face_sign: np.ndarray  # (M, 4) float64, +1 owner, -1 neighbour
+    cell_neighbours: np.ndarray  # (M, 4) int64, -1 across a boundary face
+    patches: list[Patch]
+    symmetry_planes: tuple[str, ...]
+
+    @property
+    def n_cells(self) -> int:
+        return int(self.cell_volume.shape[0])
+
+    @property
+    def n_faces(self) -> int:
+        return int(self.face_area.shape[0])
+
+    def patch_faces(self, patch_index: int) -> np.ndarray:
+        return np.nonzero(self.face_patch == patch_index)[0]
+
+
+def _face_keys(tri: np.ndarray, n_nodes: int) -> np.ndarray:
+    """One int64 key per triangle, independent of its node order."""
+    s = np.sort(tri, axis=1).astype(np.int64)
+    if n_nodes < 2**21:
+        return (s[:, 0] << 42) | (s[:, 1] << 21) | s[:, 2]
+    _, inverse = np.unique(s, axis=0, return_inverse=True)
+    return inverse.astype(np.int64).ravel()
+
+
+def _tet_geometry(nodes: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    p = nodes[tets]
+    signed = np.einsum("ij,ij->i", np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), p[:, 3] - p[:, 0])
+    volume = signed / 6.0
+    if np.any(volume <= 0.0):
+        bad = int(np.argmin(volume))
+        raise CfdInputError(f"mesh tets must be positively oriented; tet {bad} has volume {volume[bad]:.3e}")
+    return volume, p.mean(axis=1)
+
+
+def _match_boundary(raw: RawMesh, keys_single: np.ndarray) -> np.ndarray:
+    """Patch index of each single (boundary) tet face, from RawMesh.boundary_faces."""
+    raw_keys = _face_keys(np.asarray(raw.boundary_faces), raw.nodes.shape[0]) if len(raw.boundary_faces) else np.zeros(0, np.int64)
+    order = np.argsort(raw_keys)
+    sorted_keys = raw_keys[order]
+    pos = np.searchsorted(sorted_keys, keys_single)
+    pos = np.minimum(pos, max(len(sorted_keys) - 1, 0))
+    found = (len(sorted_keys) > 0) & (sorted_keys[pos] == keys_single) if len(sorted_keys) else np.zeros(len(keys_single), bool)
+    if not np.all(found):
+        raise CfdInputError(f"{int(np.sum(~found))} boundary faces of the tets have no patch in RawMesh.boundary_faces")
+    return np.asarray(raw.boundary_patch)[order[pos]].astype(np.int64)
+
+
+def build_fv_mesh(raw: RawMesh) -> FVMesh:
+    """Faces, owner/neighbour, normals, areas, volumes, centroids and patches of a RawMesh."""
+    nodes = np.ascontiguousarray(raw.nodes, dtype=np.float64)
+    tets = np.ascontiguousarray(raw.tets, dtype=np.int64)
+    for patch in raw.patches:
+        if patch.kind not in PATCH_KINDS:
+            raise CfdInputError(f"patch {patch.name!r} has kind {patch.kind!r}; expected one of {PATCH_KINDS}")
+    volume, centroid = _tet_geometry(nodes, tets)
+    n_cells = tets.shape[0]
+    local = tets[:, _TET_FACES].reshape(-1, 3)  # (4M, 3), slot s = 4 c + k
+    keys = _face_keys(local, nodes.shape[0])
+    order = np.argsort(keys, kind="stable")
+    ks = keys[order]
+    same = ks[1:] == ks[:-1]
+    if np.any(same[1:] & same[:-1]):
+        raise CfdInputError("mesh is not a manifold: a triangle is shared by more than two tets")
+    first = np.nonzero(same)[0]
+    paired = np.zeros(len(ks), bool)
+    paired[first] = True
+    paired[first + 1] = True
+    singles = np.nonzero(~paired)[0]
+    slot_owner = np.concatenate([order[first], order[singles]])
+    slot_neigh = np.concatenate([order[first + 1], np.full(len(singles), -1)])
+    n_interior = len(first)
+    n_faces = len(slot_owner)
+    face_of_slot = np.empty(4 * n_cells, np.int64)
+    face_of_slot[slot_owner] = np.arange(n_faces)
+    face_of_slot[slot_neigh[:n_interior]] = np.arange(n_interior)
+    owner = slot_owner // 4
+    neighbour = np.where(slot_neigh >= 0, slot_neigh // 4, -1)
+    tri = nodes[local[slot_owner]]
+    area_vec = 0.5 * np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    area = np.linalg.norm(area_vec, axis=1)
+    face_centroid = tri.mean(axis=1)
+    normal = area_vec / area[:, None]
+    flip = np.einsum("ij,ij->i", normal, face_centroid - centroid[owner]) < 0.0
+    normal[flip] *= -1.0
+    patch = np.full(n_faces, -1, np.int64)
+    patch[n_interior:] = _match_boundary(raw, ks[singles])
+    codes = np.array([KIND_CODES[p.kind] for p in raw.patches] + [-1], np.int64)
+    kind = codes[patch]
+    cell_faces = face_of_slot.reshape(n_cells, 4)
+    slot_cell = np.arange(4 * n_cells) // 4
+    is_owner = owner[face_of_slot] == slot_cell
+    sign = np.where(is_owner, 1.0, -1.0).reshape(n_cells, 4)
+    other = np.where(is_owner, neighbour[face_of_slot], owner[face_of_slot]).reshape(n_cells, 4)
+    return FVMesh(
+        nodes=nodes, tets=tets, cell_volume=volume, cell_centroid=centroid,
+        face_owner=owner, face_neighbour=neighbour, face_normal=normal, face_area=area,
+        face_centroid=face_centroid, face_kind=kind, face_patch=patch, n_interior=n_interior,
+        cell_faces=cell_faces, cell_face_sign=sign, cell_neighbours=other,
+        patches=list(raw.patches), symmetry_planes=tuple(raw.symmetry_planes),
+    )
