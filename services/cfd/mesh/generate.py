@@ -39,10 +39,16 @@ from .topology import orient_boundary, orient_tets
 #   gap_factor  edge length / local channel width, above h_gap
 #   growth      increase of edge length per metre of distance from the nearest body
 #   h_far       largest edge length (far field)
+#
+# Measured on the standard case, half domain (2-core CPU): draft 32k tets in 1.3 s,
+# coarse 131k in 4.4 s, medium 302k in 9.5 s, fine 725k in 28 s (benchmarks/mesh.py).
+# `draft` is for tests and quick looks only: about one cell across the 0.05 m gap.
 PRESETS = {
-    "coarse": {"h_wall": 0.16, "h_gap": 0.05, "gap_factor": 0.5, "growth": 0.25, "h_far": 2.5},
-    "medium": {"h_wall": 0.11, "h_gap": 0.035, "gap_factor": 0.4, "growth": 0.2, "h_far": 2.0},
-    "fine": {"h_wall": 0.08, "h_gap": 0.025, "gap_factor": 0.33, "growth": 0.16, "h_far": 1.6},
+    "draft": {"h_wall": 0.25, "h_gap": 0.06, "gap_factor": 0.6, "growth": 0.35, "h_far": 4.0},
+    "coarse": {"h_wall": 0.12, "h_gap": 0.04, "gap_factor": 0.5, "growth": 0.2, "h_far": 2.5},
+    "medium": {"h_wall": 0.085, "h_gap": 0.028, "gap_factor": 0.45, "growth": 0.15,
+               "h_far": 2.0},
+    "fine": {"h_wall": 0.06, "h_gap": 0.02, "gap_factor": 0.4, "growth": 0.11, "h_far": 1.6},
 }
 GEOMETRY_TOLERANCE = 1e-6  # m, for recognising box faces and wall surfaces
 WALL_MATCH_TOLERANCE = 1e-4  # m, median |signed distance| of a wall's nodes to its body

@@ -1,0 +1,72 @@
+"""Dual time stepping: BDF2 in physical time, LU-SGS sub-iterations in pseudo time.
+
+Each physical step solves the unsteady residual to a stated drop:
+  R*(U) = V (3 U - 4 U^n + U^{n-1}) / (2 dt) + R(U) = 0   (BDF2; the first step BDF1:
+  R* = V (U - U^n)/dt + R(U)),
+by pseudo-time LU-SGS iterations whose diagonal adds the physical-time term:
+  D_i = S_i (1/CFL + omega/2) + c V_i / dt,  c = 3/2 (BDF2) or 1 (BDF1).
+Sub-iterations stop when RMS(R*_rho / V) has dropped by `subiteration_drop` orders
+below its value at the first sub-iteration, or after `max_subiterations`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..residual import SpatialOperator
+from .steady import SteadySettings, SteadySolver, density_residual_norm
+
+
+@dataclass
+class DualTimeSettings:
+    dt: float  # physical time step, s
+    subiteration_drop: float = 3.0  # orders of magnitude per physical step
+    max_subiterations: int = 50
+    cfl: float = 50.0  # pseudo-time CFL
+    omega: float = 1.5
+
+
+@dataclass
+class StepStats:
+    subiterations: int
+    drop: float
+
+
+class DualTimeStepper:
+    """Advances U by BDF2 steps of `dt`; remembers U^n and U^{n-1}."""
+
+    def __init__(self, op: SpatialOperator, settings: DualTimeSettings, U: np.ndarray):
+        self.op = op
+        self.settings = settings
+        self.inner = SteadySolver(op, SteadySettings(omega=settings.omega))
+        self.previous = None  # U^{n-1}
+        self.time = 0.0
+
+    def _unsteady_residual(self, U, Un, Unm1, R):
+        V = self.op.mesh.cell_volume[:, None]
+        dt = self.settings.dt
+        if Unm1 is None:
+            return R + V * (U - Un) / dt, 1.0
+        return R + V * (3.0 * U - 4.0 * Un + Unm1) / (2.0 * dt), 1.5
+
+    def step(self, U: np.ndarray) -> StepStats:
+        """U (in place) from U^n to U^{n+1}; returns the sub-iterations used and the drop."""
+        s, op = self.settings, self.op
+        Un = U.copy()
+        R = self.inner.R
+        norm0, drop, k = None, 0.0, 0
+        for k in range(1, s.max_subiterations + 1):
+            op.residual(U, R)
+            Rstar, c = self._unsteady_residual(U, Un, self.previous, R)
+            norm = density_residual_norm(Rstar, op.mesh.cell_volume)
+            norm0 = norm0 or max(norm, 1e-300)
+            drop = float(np.log10(norm0 / max(norm, 1e-300)))
+            if drop >= s.subiteration_drop:
+                break
+            diagonal = op.spectral * (1.0 / s.cfl + 0.5 * s.omega) + c * op.mesh.cell_volume / s.dt
+            self.inner.implicit_update(U, Rstar, diagonal)
+        self.previous = Un
+        self.time += s.dt
+        return StepStats(subiterations=k, drop=drop)
