@@ -1,1 +1,12 @@
-"""The services that take part in a run."""
+"""The services that take part in a run, by the name a scenario gives them.
+
+Each name maps to `module:Class` of a Participant subclass, imported only when
+that service starts, so that naming one does not import the others' libraries.
+"""
+
+BUILTIN = {
+    "recorder": "jettison.services.recorder.recorder:Recorder",
+    "dynamics": "jettison.services.dynamics.participant:DynamicsParticipant",
+    "cfd": "jettison.services.cfd.participant:CfdParticipant",
+    "closed_form_point_mass": "jettison.services.pointmass.participant:ClosedFormPointMass",
+}

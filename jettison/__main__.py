@@ -1,0 +1,5 @@
+import sys
+
+from jettison.cli import main
+
+sys.exit(main())

@@ -1,0 +1,75 @@
+"""The `jettison` command line."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from jettison.scenario import ScenarioError, builtin_scenario_path
+
+
+def _endpoints(value: str) -> list[str]:
+    return [e.strip() for e in value.split(",") if e.strip()]
+
+
+def add_run(sub) -> None:
+    p = sub.add_parser("run", help="run a scenario: every service as its own process")
+    p.add_argument("scenario", nargs="?", help="scenario TOML (default: the built-in standard case)")
+    p.add_argument("--out", help="run directory (default runs/<name>-<timestamp>/)")
+    p.add_argument("--no-aero", action="store_true", help="leave the aerodynamics out")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_run)
+
+
+def add_service(sub) -> None:
+    p = sub.add_parser("service", help="run one service alone (docker and by-hand use)")
+    p.add_argument("name", help="coordinator, recorder, a built-in service, or a participant "
+                                "named in the scenario")
+    p.add_argument("--scenario", help="scenario TOML")
+    p.add_argument("--run-id", help="run id (default: the scenario's run.name)")
+    p.add_argument("--as", dest="instance", help="participant name (default: NAME)")
+    p.add_argument("--entry", help="module:Class of a Participant subclass")
+    p.add_argument("--connect", type=_endpoints, help="Zenoh endpoints to connect to")
+    p.add_argument("--listen", type=_endpoints, help="Zenoh endpoints to listen on")
+    p.add_argument("--out", help="recorder: the MCAP file to write")
+    p.add_argument("--no-aero", action="store_true")
+    p.add_argument("--observer", action="append", default=[],
+                   help="coordinator: an observer that must join before step 0 (repeatable)")
+    p.set_defaults(func=cmd_service)
+
+
+def cmd_run(args) -> int:
+    from jettison.launcher import Launcher
+    from jettison.report_text import print_summary
+
+    path = args.scenario or builtin_scenario_path("standard")
+    launcher = Launcher(path, args.out, args.no_aero, show_progress=not args.quiet)
+    result = launcher.run()
+    print_summary(result.summary, result.run_dir)
+    return result.exit_code
+
+
+def cmd_service(args) -> int:
+    from jettison.service import run_service
+
+    return run_service(args.name, scenario_path=args.scenario, run_id=args.run_id,
+                       instance=args.instance, entry=args.entry, connect=args.connect,
+                       listen=args.listen, out=args.out, no_aero=args.no_aero,
+                       observers=args.observer)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="jettison", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_run(sub)
+    add_service(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ScenarioError, ValueError) as err:
+        print(f"jettison: error: {err}", file=sys.stderr)
+        return 2

@@ -1,0 +1,209 @@
+"""`jettison run`: every service of a scenario as its own process, on loopback.
+
+The launcher validates the scenario before anything starts, starts the recorder,
+the participants and the coordinator, shows progress from the coordinator's
+status topic, and tears everything down if any process fails, so that no process
+is left hanging. It then writes summary.json from the recorded MCAP.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import queue
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+
+from jettison.interface import messages, topics, transport
+from jettison.scenario import load_scenario
+
+from . import summary as summary_mod
+from .service import without_aero
+
+TERMINATE_GRACE_S = 5.0
+AFTER_COORDINATOR_S = 15.0  # the others leave right after the final status
+FAILURE_NOTICE_S = 4.0  # a participant's death reaches the coordinator within ~1 s
+
+
+@dataclass
+class Process:
+    name: str
+    popen: subprocess.Popen
+    log_path: Path
+
+
+@dataclass
+class RunResult:
+    run_dir: Path
+    status: str
+    error: str
+    summary: dict = field(default_factory=dict)
+
+    @property
+    def exit_code(self) -> int:
+        return 0 if self.status == "completed" else 1
+
+
+def default_run_dir(name: str) -> Path:
+    return Path("runs") / f"{name}-{datetime.now().strftime('%Y%m%d-%H%M%S')}"
+
+
+def service_command(*args: str) -> list[str]:
+    return [sys.executable, "-m", "jettison", "service", *args]
+
+
+class Launcher:
+    def __init__(self, scenario_path: str | Path, out: str | Path | None = None,
+                 no_aero: bool = False, show_progress: bool = True):
+        self.scenario_path = Path(scenario_path).resolve()
+        self.scenario = load_scenario(self.scenario_path)  # errors before any process starts
+        if no_aero:
+            self.scenario = without_aero(self.scenario)
+        self.no_aero = no_aero
+        name = self.scenario["run"]["name"]
+        self.run_dir = Path(out) if out else default_run_dir(name)
+        self.run_id = f"{name}-{os.getpid()}-{int(time.time())}".replace(".", "_")
+        self.show_progress = show_progress
+        self.processes: list[Process] = []
+        self.status_queue: queue.SimpleQueue = queue.SimpleQueue()
+        self.last_status: dict | None = None
+
+    # -- Processes.
+    def _start(self, name: str, args: list[str]) -> None:
+        log_path = self.run_dir / "logs" / f"{name}.log"
+        log = open(log_path, "wb")
+        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        popen = subprocess.Popen(service_command(*args), stdout=log, stderr=subprocess.STDOUT,
+                                 cwd=self.run_dir, env=env, start_new_session=True)
+        self.processes.append(Process(name, popen, log_path))
+
+    def _start_all(self, endpoint: str) -> None:
+        common = ["--scenario", str(self.scenario_path), "--run-id", self.run_id]
+        if self.no_aero:
+            common.append("--no-aero")
+        connect = ["--connect", endpoint]
+        self._start("recorder", ["recorder", *common, *connect, "--out",
+                                 str((self.run_dir / "run.mcap").resolve())])
+        for name, part in self.scenario["participants"].items():
+            if part["launch"]:
+                self._start(name, [name, *common, *connect])
+            else:
+                print(f"waiting for {name!r}: start it with `jettison service {name} "
+                      f"--run-id {self.run_id} --connect {endpoint}`", flush=True)
+        self._start("coordinator", ["coordinator", *common, "--listen", endpoint,
+                                    "--observer", "recorder"])
+
+    def _terminate_all(self) -> None:
+        """SIGTERM everyone (the recorder finishes its file), then SIGKILL stragglers."""
+        for proc in self.processes:
+            if proc.popen.poll() is None:
+                proc.popen.terminate()
+        deadline = time.monotonic() + TERMINATE_GRACE_S
+        for proc in self.processes:
+            try:
+                proc.popen.wait(timeout=max(deadline - time.monotonic(), 0.01))
+            except subprocess.TimeoutExpired:
+                proc.popen.kill()
+                proc.popen.wait()
+
+    def _by_name(self, name: str) -> Process:
+        return next(p for p in self.processes if p.name == name)
+
+    # -- Progress from the coordinator's status topic.
+    def _on_status(self, sample) -> None:
+        self.status_queue.put(sample.payload.to_bytes())
+
+    def _show_status(self) -> None:
+        while True:
+            try:
+                self.last_status = messages.decode(self.status_queue.get_nowait())
+            except queue.Empty:
+                break
+            if self.show_progress:
+                print(progress_line(self.last_status), flush=True)
+
+    # -- The run.
+    def run(self) -> RunResult:
+        (self.run_dir / "logs").mkdir(parents=True, exist_ok=True)
+        (self.run_dir / "scenario.json").write_text(json.dumps(self.scenario, indent=2))
+        endpoint = f"tcp/127.0.0.1:{transport.free_tcp_port()}"
+        started = time.monotonic()
+        with transport.open_session(connect=[endpoint]) as session:
+            sub = session.declare_subscriber(topics.key(self.run_id, topics.STATUS), self._on_status)
+            try:
+                self._start_all(endpoint)
+                error = self._supervise()
+            finally:
+                self._terminate_all()
+                sub.undeclare()
+        self._show_status()
+        wall = time.monotonic() - started
+        return self._finish(error, wall)
+
+    def _supervise(self) -> str:
+        """Wait for the coordinator; returns '' on success, else what went wrong."""
+        coordinator = self._by_name("coordinator")
+        while coordinator.popen.poll() is None:
+            self._show_status()
+            failed = [p for p in self.processes if p.popen.poll() not in (None, 0)]
+            if failed:
+                return self._failure(failed)
+            time.sleep(0.1)
+        self._show_status()
+        if coordinator.popen.returncode != 0:
+            return self._failure([coordinator])
+        return self._await_others()
+
+    def _failure(self, failed: list[Process]) -> str:
+        """Give the coordinator a moment to name the cause, then stop everyone."""
+        coordinator = self._by_name("coordinator")
+        try:
+            coordinator.popen.wait(timeout=FAILURE_NOTICE_S)
+        except subprocess.TimeoutExpired:
+            pass
+        self._show_status()
+        reason = (self.last_status or {}).get("error") or ""
+        names = ", ".join(f"{p.name} (exit {p.popen.returncode})" for p in failed)
+        tail = "; ".join(f"{p.name}: {last_line(p.log_path)}" for p in failed
+                         if p.name != "coordinator")
+        return reason or f"{names} failed" + (f": {tail}" if tail else "")
+
+    def _await_others(self) -> str:
+        deadline = time.monotonic() + AFTER_COORDINATOR_S
+        for proc in self.processes:
+            try:
+                proc.popen.wait(timeout=max(deadline - time.monotonic(), 0.01))
+            except subprocess.TimeoutExpired:
+                return f"{proc.name} did not exit after the run completed"
+            if proc.popen.returncode != 0:
+                return f"{proc.name} exited with {proc.popen.returncode}: {last_line(proc.log_path)}"
+        return ""
+
+    def _finish(self, error: str, wall_s: float) -> RunResult:
+        status = "failed" if error else "completed"
+        mcap_path = self.run_dir / "run.mcap"
+        summary = summary_mod.build(mcap_path, self.scenario, status, error, wall_s)
+        (self.run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+        return RunResult(self.run_dir, status, error, summary)
+
+
+def progress_line(status: dict) -> str:
+    state, p, eta = status["state"], status["progress"], status["eta_s"]
+    line = f"[{state}] t = {status['t']:.4f} s of {status['t_end']:g} s ({100 * p:5.1f} %)"
+    if state == "running" and eta >= 0:
+        line += f", about {eta:.0f} s left"
+    if status["error"]:
+        line += f": {status['error']}"
+    return line
+
+
+def last_line(path: Path) -> str:
+    try:
+        lines = [ln for ln in path.read_text(errors="replace").splitlines() if ln.strip()]
+    except OSError:
+        return ""
+    return lines[-1] if lines else ""

@@ -1,0 +1,26 @@
+"""The summary a run prints at its end."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def print_summary(summary: dict, run_dir: Path) -> None:
+    print(f"\n{summary['scenario']}: {summary['status']}"
+          + (f" ({summary['error']})" if summary["error"] else ""))
+    if summary["t_end"] is not None:
+        print(f"  t_end {summary['t_end']:.4f} s, {summary['steps']} steps, "
+              f"{summary['wall_time_s']:.1f} s wall")
+    for event in summary["events"]:
+        print(f"  {event['t']:10.6f} s  {event['kind']:<16} {event['name']}")
+    if summary["bodies"]:
+        print(f"  {'body':<16}{'ΔX m':>12}{'ΔY m':>12}{'ΔZ m':>12}{'ΔVx m/s':>12}"
+              f"{'ΔVy m/s':>12}{'r rad/s':>12}{'yaw °':>10}")
+    for name, b in summary["bodies"].items():
+        x, y, z = b["position"]
+        vx, vy, _ = b["velocity"]
+        print(f"  {name:<16}{x:12.5f}{y:12.5f}{z:12.5f}{vx:12.5f}{vy:12.5f}"
+              f"{b['angular_velocity'][2]:12.5f}{b['yaw_deg']:10.4f}")
+    for pair, c in summary.get("min_clearance", {}).items():
+        print(f"  min clearance {pair}: {c['value']:.4f} m at t = {c['t']:.4f} s")
+    print(f"  run directory: {run_dir}")

@@ -1,0 +1,75 @@
+"""summary.json: what scripts read after a run, built from the recorded MCAP.
+
+Keys: scenario, status, error, t_end, steps, wall_time_s, events [{t, kind, name}],
+bodies {NAME: {t, position, velocity, angular_velocity, yaw_deg}} where position and
+velocity are the CM's relative to the reference body (the core where there is one,
+else the world) in that body's frame, angular_velocity the body rates (p, q, r) in
+rad/s in the body's own frame, all at the final time; min_clearance {"A-B":
+{value, t}}; recording {complete, messages}.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from jettison.interface import frames, topics
+from jettison.interface.mcap_reader import is_complete, read_messages
+
+WORLD_STATE = {"position_world": np.zeros(3), "velocity_world": np.zeros(3),
+               "angular_velocity_world": np.zeros(3),
+               "orientation_wxyz": np.array([1.0, 0.0, 0.0, 0.0])}
+
+
+def _collect(mcap_path: Path) -> dict:
+    found = {"states": {}, "events": [], "clearance": {}, "steps": set(), "count": 0}
+    for rec in read_messages(mcap_path):
+        found["count"] += 1
+        m, suffix = rec.message, rec.suffix
+        if topics.matches("state/*", suffix):
+            found["states"][m["body"]] = m
+        elif topics.matches("events/*", suffix):
+            found["events"].append({"t": m["event_t"], "kind": m["kind"], "name": m["name"]})
+        elif topics.matches("clearance/*", suffix):
+            best = found["clearance"].get(m["pair"])
+            if best is None or m["distance"] < best["value"]:
+                found["clearance"][m["pair"]] = {"value": m["distance"], "t": m["t"]}
+        elif suffix == topics.STEP:
+            found["steps"].add(m["step"])
+    return found
+
+
+def body_entry(state: dict, ref: dict) -> dict:
+    rel = frames.relative_motion(ref, state)
+    return {"t": state["t"], "position": rel["position"].tolist(),
+            "velocity": rel["velocity"].tolist(),
+            "angular_velocity": np.asarray(state["angular_velocity_body"]).tolist(),
+            "yaw_deg": rel["yaw_deg"]}
+
+
+def build(mcap_path: Path, scenario: dict, status: str, error: str, wall_s: float) -> dict:
+    out = {"scenario": scenario["run"]["name"], "status": status, "error": error,
+           "t_end": None, "steps": 0, "wall_time_s": wall_s, "events": [], "bodies": {},
+           "min_clearance": {}, "recording": {"complete": False, "messages": 0}}
+    if not mcap_path.exists():
+        out["error"] = error or "no recording was written"
+        return out
+    found = _collect(mcap_path)
+    ref_name = scenario["run"]["reference_body"]
+    ref = WORLD_STATE
+    if ref_name:
+        ref = found["states"].get(ref_name) or fixed_reference(scenario["bodies"][ref_name])
+    out["bodies"] = {n: body_entry(s, ref) for n, s in sorted(found["states"].items())}
+    out["t_end"] = max((s["t"] for s in found["states"].values()), default=None)
+    out["steps"] = len(found["steps"])
+    out["events"] = sorted(found["events"], key=lambda e: e["t"])
+    out["min_clearance"] = found["clearance"]
+    out["recording"] = {"complete": is_complete(mcap_path), "messages": found["count"]}
+    return out
+
+
+def fixed_reference(body: dict) -> dict:
+    """A reference body that publishes no state stays where the scenario put it."""
+    return {**WORLD_STATE, "position_world": np.asarray(body["cm_world"], float),
+            "orientation_wxyz": np.asarray(body["orientation_wxyz"], float)}

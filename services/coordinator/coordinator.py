@@ -1,0 +1,207 @@
+"""The coordinator owns time: it admits participants and releases the lockstep.
+
+No participant starts step n + 1 before every participant has reported step n
+done. A participant whose liveliness token disappears (it died, or its process
+stopped answering for longer than the link lease), or that leaves with an error,
+ends the run: the coordinator publishes a failed status naming it and exits 1.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import time
+from dataclasses import dataclass, field
+
+import zenoh
+
+from jettison.interface import messages, topics, transport
+
+from .schedule import Ledger, StepTimes, stages_of
+
+log = logging.getLogger("jettison.coordinator")
+
+STATUS_PERIOD_S = 0.5
+
+
+class RunFailure(RuntimeError):
+    """The run cannot go on; the message names the participant and the reason."""
+
+
+@dataclass
+class Roster:
+    expected: set[str]  # participants and observers that must join before step 0
+    stages: dict[str, int]  # lockstep participants -> stage (scenario)
+    ready: dict[str, dict] = field(default_factory=dict)  # latest ParticipantReady by name
+    joined: set[str] = field(default_factory=set)
+
+    def stepping(self) -> dict[str, int]:
+        return {n: s for n, s in self.stages.items() if not self.ready[n]["observer"]}
+
+    def all_connected(self) -> bool:
+        """Everyone is ready and has heard everyone else: routes exist both ways."""
+        if not self.expected <= set(self.ready):
+            return False
+        return all(self.expected - {n} <= set(self.ready[n].get("seen", [])) for n in self.expected)
+
+
+class Coordinator:
+    def __init__(self, scenario: dict, run_id: str, observers: list[str],
+                 listen: list[str] | None = None, connect: list[str] | None = None):
+        run = scenario["run"]
+        self.scenario, self.run_id = scenario, run_id
+        self.times = StepTimes(run["t_start"], run["t_end"], run["coupling_dt"])
+        self.join_timeout_s, self.step_timeout_s = run["join_timeout_s"], run["step_timeout_s"]
+        stages = {n: p["stage"] for n, p in scenario["participants"].items()}
+        self.roster = Roster(expected=set(stages) | set(observers), stages=stages)
+        self.listen, self.connect = listen, connect
+        self.events: queue.SimpleQueue = queue.SimpleQueue()
+        self.ledger = Ledger()
+        self.done: dict[str, int] = {}
+        self.last_status_s = 0.0
+        self.started_s = 0.0
+        self.step_index = 0
+
+    # -- Zenoh callbacks only enqueue.
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        self.events.put(("sample", str(sample.key_expr), sample.payload.to_bytes()))
+
+    def _on_alive(self, sample: zenoh.Sample) -> None:
+        name = topics.suffix(self.run_id, str(sample.key_expr)).split("/", 1)[1]
+        self.events.put(("alive", name, sample.kind == zenoh.SampleKind.PUT))
+
+    def run(self) -> int:
+        with transport.open_session(self.listen, self.connect) as session:
+            self.session = session
+            token = session.liveliness().declare_token(
+                topics.key(self.run_id, topics.alive("coordinator")))
+            self.step_pub = transport.declare_publisher(session, topics.key(self.run_id, topics.STEP))
+            self.status_pub = transport.declare_publisher(session, topics.key(self.run_id, topics.STATUS))
+            self.joins = session.declare_queryable(topics.key(self.run_id, topics.JOIN))
+            subs = [session.declare_subscriber(topics.key(self.run_id, "participants/**"),
+                                               self._on_sample),
+                    session.liveliness().declare_subscriber(
+                        topics.key(self.run_id, "alive/*"), self._on_alive, history=True)]
+            try:
+                return self._run()
+            finally:
+                for sub in subs:
+                    sub.undeclare()
+                self.joins.undeclare()
+                token.undeclare()
+
+    def _run(self) -> int:
+        try:
+            self._admit()
+            self._publish_status("running")
+            self.started_s = time.monotonic()
+            for n in range(self.times.count):
+                self.step_index = n
+                self._step(n)
+            self._publish_status("completed", progress=1.0)
+            log.info("completed %d steps", self.times.count)
+            return 0
+        except RunFailure as err:
+            log.error("run failed: %s", err)
+            self._publish_status("failed", error=str(err))
+            return 1
+
+    # -- Admission: everyone joins, is ready, and hears everyone else.
+    def _admit(self) -> None:
+        deadline = time.monotonic() + self.join_timeout_s
+        while not self.roster.all_connected():
+            if time.monotonic() > deadline:
+                missing = sorted(self.roster.expected - set(self.roster.ready))
+                raise RunFailure(f"participants {missing} did not join within "
+                                 f"{self.join_timeout_s} s" if missing else
+                                 "participants joined but could not all reach each other")
+            self._pump(0.05)
+            self._publish_status("waiting", every=STATUS_PERIOD_S)
+
+    # -- One coupling step: each stage in turn.
+    def _step(self, n: int) -> None:
+        t, dt = self.times.t(n), self.times.dt_of(n)
+        for stage, names in stages_of(self.roster.stepping()):
+            command = messages.make("jettison.StepCommand", dt=dt, stage=stage,
+                                    expect=self.ledger.expect())
+            self._put(self.step_pub, topics.STEP, command, n, t)
+            deadline = time.monotonic() + self.step_timeout_s
+            while any(self.done.get(name, -1) < n for name in names):
+                if time.monotonic() > deadline:
+                    late = [m for m in names if self.done.get(m, -1) < n]
+                    raise RunFailure(f"participants {late} did not finish step {n} "
+                                     f"within {self.step_timeout_s} s")
+                self._pump(0.5)
+            self._publish_status("running", every=STATUS_PERIOD_S)
+
+    def _put(self, publisher: zenoh.Publisher, suffix: str, body: dict, step: int, t: float) -> None:
+        publisher.put(messages.encode(messages.stamp(body, self.run_id, "coordinator", step, t)))
+        self.ledger.counts[suffix] = self.ledger.counts.get(suffix, 0) + 1
+
+    def _publish_status(self, state: str, error: str = "", progress: float | None = None,
+                        every: float = 0.0) -> None:
+        now = time.monotonic()
+        if every and now - self.last_status_s < every:
+            return
+        self.last_status_s = now
+        n = self.step_index
+        if progress is None:
+            progress = n / self.times.count if state == "running" else 0.0
+        elapsed = now - self.started_s if self.started_s else 0.0
+        eta = elapsed * (1.0 - progress) / progress if progress > 0 else -1.0
+        roster = [{"name": name, **{k: r[k] for k in ("stage", "observer", "reads", "writes",
+                                                       "pid", "software")}}
+                  for name, r in sorted(self.roster.ready.items())]
+        body = messages.make("jettison.RunStatus", state=state, t_end=self.times.t_end,
+                             progress=progress, eta_s=eta, error=error, roster=roster,
+                             published=dict(self.ledger.counts))
+        self._put(self.status_pub, topics.STATUS, body, n, self.times.t(n))
+
+    # -- Everything that arrives.
+    def _pump(self, timeout: float) -> None:
+        self._answer_joins()
+        try:
+            item = self.events.get(timeout=timeout)
+        except queue.Empty:
+            return
+        while True:
+            self._handle(item)
+            try:
+                item = self.events.get_nowait()
+            except queue.Empty:
+                return
+
+    def _answer_joins(self) -> None:
+        while (query := self.joins.try_recv()) is not None:
+            name = query.payload.to_string() if query.payload is not None else ""
+            if name not in self.roster.expected:
+                query.reply_err(f"{name!r} is not a participant of this run; expected "
+                                f"{sorted(self.roster.expected)}")
+                continue
+            self.roster.joined.add(name)
+            part = self.scenario["participants"].get(name, {})
+            welcome = messages.make(
+                "jettison.Welcome", scenario=self.scenario, t_start=self.times.t_start,
+                t_end=self.times.t_end, dt=self.times.dt, stage=part.get("stage", 0),
+                options=part.get("options", {}))
+            payload = messages.encode(messages.stamp(welcome, self.run_id, "coordinator", -1, 0.0))
+            query.reply(query.key_expr, payload)
+
+    def _handle(self, item: tuple) -> None:
+        kind, a, b = item
+        if kind == "alive":
+            if not b and a in self.roster.joined:
+                raise RunFailure(f"participant {a!r} died or stopped answering "
+                                 f"(its liveliness token is gone)")
+            return
+        suffix = topics.suffix(self.run_id, a)
+        _, name, what = suffix.split("/", 2)
+        message = messages.decode(b)
+        if what == "ready":
+            self.roster.ready[name] = message
+        elif what == "done":
+            self.done[name] = message["step"]
+            self.ledger.record(message["published"], message["step"])
+            self.ledger.counts[suffix] = self.ledger.counts.get(suffix, 0) + 1
+        elif what == "leave" and message["reason"] not in ("completed",):
+            raise RunFailure(f"participant {name!r} left: {message['reason']}")

@@ -1,0 +1,57 @@
+"""Joint reactions from each body's Newton–Euler balance over the last step.
+
+For a moving body B (mass m, world inertia I_w = R I_body R^T) the constraint
+wrench is what the applied forces do not explain:
+
+    F_c = m a - m g - F_applied
+    M_c = I_w alpha + omega x (I_w omega) - M_applied      (about the CM)
+
+with a and alpha the finite-difference accelerations of the step. F_c, M_c are
+shared among the engaged joints touching B: a spherical joint carries a force f_j
+at its point p_j, a weld or revolute joint also a couple c_j, so that
+sum f_j = F_c and sum (p_j - x_cm) x f_j + c_j = M_c; the minimum-norm solution
+(least squares) picks one split when several joints hold the body (the split of a
+statically indeterminate pair is not unique, as in any rigid model).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _cross_matrix(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def constraint_wrench(body, gravity: np.ndarray, applied: tuple[np.ndarray, np.ndarray],
+                      before: tuple[np.ndarray, np.ndarray], h: float):
+    """(F_c, M_c about the CM), world, on `body` over the step that ended now."""
+    v0, w0 = before
+    v1, w1 = body.velocity_world(), body.angular_velocity_world()
+    rotation = body.rotation_world()
+    inertia_world = rotation @ body.inertia_body @ rotation.T
+    force = body.mass * (v1 - v0) / h - body.mass * gravity - applied[0]
+    moment = (inertia_world @ ((w1 - w0) / h) + np.cross(w1, inertia_world @ w1)
+              - applied[1])
+    return force, moment
+
+
+def split_among_joints(body, joints: list, wrench: tuple[np.ndarray, np.ndarray]) -> dict:
+    """{joint name: (force_world, couple_world) on the joint's bodies[0]}."""
+    columns, layout = [], []
+    cm = body.position_world()
+    for joint in joints:
+        sign = 1.0 if joint.body0 is body else -1.0
+        arm = joint.body0.point_world(joint.point_body0) - cm
+        columns.append(sign * np.vstack([np.eye(3), _cross_matrix(arm)]))
+        if joint.kind != "spherical":
+            columns.append(sign * np.vstack([np.zeros((3, 3)), np.eye(3)]))
+        layout.append((joint, joint.kind != "spherical"))
+    solution, *_ = np.linalg.lstsq(np.hstack(columns), np.concatenate(wrench), rcond=None)
+    split, k = {}, 0
+    for joint, has_couple in layout:
+        force = solution[k:k + 3]
+        couple = solution[k + 3:k + 6] if has_couple else np.zeros(3)
+        k += 6 if has_couple else 3
+        split[joint.name] = (force, couple)
+    return split

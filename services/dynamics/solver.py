@@ -1,0 +1,269 @@
+"""DynamicsSolver: rigid bodies, releasable joints, spring ejectors and thrusters on DART.
+
+`advance(t, dt, loads)` moves the world from t to t + dt in internal DART steps of
+[dynamics].internal_dt (a shorter last one if dt is not a multiple). The external
+loads {body: (force_world, moment_world about the CM)} are held over the step and
+re-applied before every DART step, since DART clears external forces after each.
+
+Events are not quantised to the step: a scheduled release (time, after_event) cuts
+the step at its time; a state condition (relative angle, spring detachment) that
+flips inside a step is located by bisection on the step length from the saved
+start state, the step redone up to the event, and the rest of the step continues
+with the joint removed or the spring detached.
+
+Run `python -m jettison.services.dynamics.solver SCENARIO` to integrate a scenario
+without air to t_end and print the events and each body's motion.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from jettison.interface.shapes import revolution_from_scenario
+
+from . import events as ev
+from .clearance import ClearancePair
+from .joints import build_joints
+from .reactions import constraint_wrench, split_among_joints
+from .results import BodyState, JointState, SpringState, StepResult
+from .springs import ACTIVE, DETACHED, INACTIVE, build_springs
+from .thrusters import build_thrusters
+from .world import build_world, quaternion_wxyz, restore_state, save_state
+
+#: A recorded step shorter than this fraction of internal_dt does not update the
+#: reactions: its finite-difference accelerations are dominated by DART's drift
+#: correction, which scales like error / h^2.
+SHORT_STEP = 0.25
+
+
+class DynamicsSolver:
+    """The multibody model of a scenario (a resolved `load_scenario` dict)."""
+
+    def __init__(self, scenario: dict):
+        self.world, self.bodies = build_world(scenario)
+        self.gravity_world = np.asarray(scenario["environment"]["gravity_world"], float)
+        self.joints = build_joints(scenario, self.bodies, self.world)
+        self.springs = build_springs(scenario, self.bodies)
+        self.thrusters = build_thrusters(scenario, self.bodies)
+        self.internal_dt = float(scenario["dynamics"]["internal_dt"])
+        self.tolerance = float(scenario["dynamics"]["event_tolerance"])
+        self.event_times: dict[str, float] = {}
+        self._loads: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self._applied: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self._history: list[tuple[float, dict]] = [(self.time, self._velocities())]
+        self._pairs = _clearance_pairs(scenario, self.joints)
+        self._min_clearance: dict[str, dict] = {}
+        self._in_contact = {key: False for key in self._pairs}
+        self._pending: list[dict] = []
+        self._update_clearance([])
+
+    @property
+    def time(self) -> float:
+        return float(self.world.getTime())
+
+    # -- stepping ---------------------------------------------------------------
+    def advance(self, t: float, dt: float,
+                loads: dict[str, tuple[np.ndarray, np.ndarray]] | None = None) -> StepResult:
+        """Integrate from t to t + dt under `loads` held constant; the state at t + dt."""
+        if abs(t - self.time) > 1e-9 * max(1.0, abs(t)):
+            raise ValueError(f"advance(t={t}): the solver is at t={self.time}")
+        self._loads = _checked_loads(loads or {}, self.bodies)
+        found, self._pending = self._pending, []
+        self._fire_due(found)
+        t_end = t + dt
+        while t_end - self.time > 1e-12 * max(1.0, abs(t_end)):
+            self._internal_step(min(self.internal_dt, t_end - self.time))
+            self._fire_due(found)
+        self._update_clearance(found)
+        return self._result(found)
+
+    def _internal_step(self, h: float) -> None:
+        t0 = self.time
+        h = min(h, max(self._next_scheduled(t0) - t0, 0.0))
+        start = save_state(self.world, self.bodies)
+        self._step(h, record=False)
+        if self._state_condition_flipped():
+            def flipped(h_try: float) -> bool:
+                restore_state(self.world, self.bodies, start)
+                self._step(h_try, record=False)
+                return self._state_condition_flipped()
+            h = ev.earliest_flip(flipped, h, self.tolerance)
+        restore_state(self.world, self.bodies, start)
+        self._step(h, record=True)
+
+    def _step(self, h: float, record: bool) -> None:
+        before = self._velocities()
+        self._apply_forces()
+        self.world.setTimeStep(h)
+        self.world.step()
+        if record:
+            self._history = (self._history + [(self.time, self._velocities())])[-4:]
+            if h >= SHORT_STEP * self.internal_dt:
+                self._update_reactions(before, h)
+
+    def _apply_forces(self) -> None:
+        """Loads, springs and thrusters on every moving body; gravity is DART's."""
+        self._applied = {}
+        pushes = [p for s in self.springs.values() for p in s.pushes(self.bodies)]
+        pushes += [p for th in self.thrusters.values() for p in th.pushes(self.bodies, self.time)]
+        for name, (force, moment) in self._loads.items():
+            self._add(name, force, self.bodies[name].position_world(), moment)
+        for name, force, point in pushes:
+            self._add(name, force, point, np.zeros(3))
+
+    def _add(self, name: str, force: np.ndarray, point_world: np.ndarray, couple: np.ndarray):
+        body = self.bodies[name]
+        if body.fixed:
+            return
+        body.node.addExtForce(force, point_world, False, False)
+        body.node.addExtTorque(couple, False)
+        f, m = self._applied.get(name, (np.zeros(3), np.zeros(3)))
+        arm = point_world - body.position_world()
+        self._applied[name] = (f + force, m + couple + np.cross(arm, force))
+
+    def _velocities(self) -> dict:
+        return {n: (b.velocity_world(), b.angular_velocity_world())
+                for n, b in self.bodies.items()}
+
+    # -- events -----------------------------------------------------------------
+    def _next_scheduled(self, t0: float) -> float:
+        times = [j.release.scheduled_time(self.event_times) for j in self.joints.values()
+                 if j.engaged]
+        times = [t for t in times if t is not None and t > t0]
+        return min(times, default=np.inf)
+
+    def _state_condition_flipped(self) -> bool:
+        for joint in self.joints.values():
+            if joint.engaged and joint.release.bisectable:
+                margin = joint.release.margin(joint)
+                if margin is not None and margin >= 0.0:
+                    return True
+        return any(s.state == ACTIVE and s.detach_margin(self.bodies) >= 0.0
+                   for s in self.springs.values())
+
+    def _fire_due(self, found: list[dict]) -> None:
+        """Fire every event due now, and those they trigger at once (e.g. alpha = 0)."""
+        fired = True
+        while fired:
+            fired = False
+            for joint in self.joints.values():
+                if joint.engaged and self._joint_due(joint):
+                    joint.disengage(self.world)
+                    self._record(found, ev.JOINT_RELEASE, joint.name, joint.bodies)
+                    fired = True
+            for spring in self.springs.values():
+                if spring.state == ACTIVE and spring.detach_margin(self.bodies) >= 0.0:
+                    spring.state = DETACHED
+                    self._record(found, ev.SPRING_DETACH, spring.name,
+                                 [spring.body_a, spring.body_p])
+                    fired = True
+
+    def _joint_due(self, joint) -> bool:
+        t = self.time
+        scheduled = joint.release.scheduled_time(self.event_times)
+        if scheduled is not None and scheduled <= t + 1e-3 * self.tolerance:
+            return True
+        margin = joint.release.margin(joint)
+        return margin is not None and margin >= 0.0
+
+    def _record(self, found: list[dict], kind: str, name: str, bodies: list[str]) -> None:
+        """Log an event and start what waits on it (springs, thrusters)."""
+        t = self.time
+        found.append(ev.event(t, kind, name, bodies))
+        self.event_times.setdefault(name, t)
+        for spring in self.springs.values():
+            if spring.state == INACTIVE and spring.active_on == name:
+                spring.state = ACTIVE
+                self._record(found, ev.SPRING_ACTIVATE, spring.name,
+                             [spring.body_a, spring.body_p])
+        for thruster in self.thrusters.values():
+            if thruster.t_ignition is None and thruster.ignite_on == name:
+                thruster.t_ignition = t
+                self._record(found, ev.THRUSTER_IGNITION, thruster.name, [thruster.body])
+
+    # -- reactions, clearance, results ------------------------------------------
+    def _update_reactions(self, before: dict, h: float) -> None:
+        for name, body in self.bodies.items():
+            if body.fixed:
+                continue
+            touching = [j for j in self.joints.values()
+                        if j.engaged and body in (j.body0, j.body1)]
+            owned = [j for j in touching if j.body0 is body or j.body0.fixed]
+            if not owned:
+                continue
+            applied = self._applied.get(name, (np.zeros(3), np.zeros(3)))
+            wrench = constraint_wrench(body, self.gravity_world, applied, before[name], h)
+            split = split_among_joints(body, touching, wrench)
+            for joint in owned:
+                joint.reaction_force_world, joint.reaction_moment_world = split[joint.name]
+
+    def _update_clearance(self, found: list[dict]) -> None:
+        t = self.time
+        for key, (name_a, name_b, pair) in self._pairs.items():
+            a, b = self.bodies[name_a], self.bodies[name_b]
+            value = pair((a.position_world(), a.rotation_world()),
+                         (b.position_world(), b.rotation_world()))
+            self._clearance_now = getattr(self, "_clearance_now", {})
+            self._clearance_now[key] = value
+            best = self._min_clearance.get(key)
+            if best is None or value < best["value"]:
+                self._min_clearance[key] = {"value": value, "t": t}
+            separating = any(not j.engaged for j in self.joints.values()
+                             if {j.body0.name, j.body1.name} == {name_a, name_b})
+            if value <= 0.0 and separating and not self._in_contact[key]:
+                found.append(ev.event(t, ev.CONTACT, key, [name_a, name_b]))
+            self._in_contact[key] = value <= 0.0 and separating
+
+    def _accelerations(self) -> dict:
+        """Finite differences over the last recorded step at least half internal_dt long."""
+        t1, v1 = self._history[-1]
+        for t0, v0 in reversed(self._history[:-1]):
+            if t1 - t0 >= 0.5 * self.internal_dt or (t0, v0) == self._history[0]:
+                break
+        if t1 <= t0:
+            return {n: (np.zeros(3), np.zeros(3)) for n in self.bodies}
+        return {n: ((v1[n][0] - v0[n][0]) / (t1 - t0), (v1[n][1] - v0[n][1]) / (t1 - t0))
+                for n in self.bodies}
+
+    def _result(self, found: list[dict]) -> StepResult:
+        accelerations = self._accelerations()
+        bodies = {}
+        for name, b in self.bodies.items():
+            rotation, omega = b.rotation_world(), b.angular_velocity_world()
+            bodies[name] = BodyState(b.position_world(), quaternion_wxyz(rotation),
+                                     b.velocity_world(), omega, rotation.T @ omega,
+                                     *accelerations[name])
+        springs = {n: SpringState(**s.report(self.bodies)) for n, s in self.springs.items()}
+        joints = {n: JointState(j.engaged, j.reaction_force_world.copy(),
+                                j.reaction_moment_world.copy()) for n, j in self.joints.items()}
+        return StepResult(self.time, bodies, springs, joints, found,
+                          dict(self._clearance_now))
+
+    def summary_extra(self) -> dict:
+        """{"min_clearance": {"A-B": {"value": m, "t": s}}} over the run so far."""
+        return {"min_clearance": {k: dict(v) for k, v in self._min_clearance.items()}}
+
+
+def _clearance_pairs(scenario: dict, joints: dict) -> dict:
+    """A ClearancePair for every pair of bodies that a joint joins, keyed "A-B"."""
+    pairs = {}
+    for joint in joints.values():
+        name_a, name_b = joint.bodies
+        key = f"{name_a}-{name_b}"
+        if key in pairs or f"{name_b}-{name_a}" in pairs:
+            continue
+        tables = [scenario["bodies"][n] for n in (name_a, name_b)]
+        if any(t["shape"]["kind"] != "revolution" for t in tables):
+            continue  # clearance is computed for bodies of revolution only
+        shapes = [revolution_from_scenario(t["shape"], t["cm_world"]) for t in tables]
+        pairs[key] = (name_a, name_b, ClearancePair(*shapes))
+    return pairs
+
+
+def _checked_loads(loads: dict, bodies: dict) -> dict:
+    checked = {}
+    for name, (force, moment) in loads.items():
+        if name not in bodies:
+            raise ValueError(f"loads[{name!r}]: no such body; bodies: {list(bodies)}")
+        checked[name] = (np.asarray(force, float).reshape(3), np.asarray(moment, float).reshape(3))
+    return checked

@@ -1,0 +1,132 @@
+"""Build the DART world from a resolved scenario, and read and write body states.
+
+Each scenario body is its own DART skeleton with one body node whose origin is the
+CM (the inertia is given about the CM, so the node's local COM offset is zero). A
+free body hangs on a FreeJoint; a `fixed` body on a WeldJoint to the world, which
+DART never moves. Body-frame axes are those of the scenario: parallel to world at
+t = 0 unless `orientation_wxyz` (w, x, y, z, scalar first) says otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dartpy as dart
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+
+@dataclass
+class Body:
+    """One scenario body and its DART handles."""
+
+    name: str
+    mass: float
+    inertia_body: np.ndarray  # (3, 3) kg m², about the CM, body axes
+    fixed: bool
+    skeleton: dart.dynamics.Skeleton
+    node: dart.dynamics.BodyNode
+
+    def position_world(self) -> np.ndarray:
+        return np.asarray(self.node.getWorldTransform().translation(), dtype=float)
+
+    def rotation_world(self) -> np.ndarray:
+        """Rotation matrix taking body-frame vectors to world."""
+        return np.asarray(self.node.getWorldTransform().rotation(), dtype=float)
+
+    def velocity_world(self) -> np.ndarray:
+        return np.asarray(self.node.getLinearVelocity(), dtype=float)
+
+    def angular_velocity_world(self) -> np.ndarray:
+        return np.asarray(self.node.getAngularVelocity(), dtype=float)
+
+    def point_world(self, offset_body: np.ndarray) -> np.ndarray:
+        """World position of a point fixed on the body (offset from the CM, body axes)."""
+        return self.position_world() + self.rotation_world() @ offset_body
+
+    def point_velocity_world(self, offset_body: np.ndarray) -> np.ndarray:
+        """v_P = v_cm + omega x (R offset)."""
+        arm = self.rotation_world() @ offset_body
+        return self.velocity_world() + np.cross(self.angular_velocity_world(), arm)
+
+    def offset_body_of(self, point_world: np.ndarray) -> np.ndarray:
+        """Body-frame offset from the CM of a world point at the current pose."""
+        return self.rotation_world().T @ (np.asarray(point_world, float) - self.position_world())
+
+
+def quaternion_wxyz(rotation: np.ndarray) -> np.ndarray:
+    """(w, x, y, z), scalar first, with w >= 0."""
+    x, y, z, w = Rotation.from_matrix(rotation).as_quat()
+    q = np.array([w, x, y, z])
+    return -q if w < 0.0 else q
+
+
+def rotation_from_wxyz(q_wxyz) -> np.ndarray:
+    w, x, y, z = np.asarray(q_wxyz, dtype=float)
+    return Rotation.from_quat([x, y, z, w]).as_matrix()
+
+
+def _isometry(position: np.ndarray, rotation: np.ndarray) -> dart.math.Isometry3:
+    pose = dart.math.Isometry3()
+    pose.set_rotation(rotation)
+    pose.set_translation(position)
+    return pose
+
+
+def _build_body(name: str, table: dict) -> Body:
+    mass = float(table["mass"])
+    inertia = np.asarray(table["inertia_body"], dtype=float)
+    position = np.asarray(table["cm_world"], dtype=float)
+    rotation = rotation_from_wxyz(table["orientation_wxyz"])
+    skeleton = dart.dynamics.Skeleton(name)
+    if table["fixed"]:
+        joint, node = skeleton.createWeldJointAndBodyNodePair()
+        joint.setTransformFromParentBodyNode(_isometry(position, rotation))
+    else:
+        joint, node = skeleton.createFreeJointAndBodyNodePair()
+        joint.setTransform(_isometry(position, rotation))
+        # FreeJoint velocities: the world-frame twist of the CM, given here in world.
+        joint.setLinearVelocity(np.asarray(table["velocity_world"], dtype=float))
+        joint.setAngularVelocity(rotation @ np.asarray(table["angular_velocity_body"], float))
+    node.setName(name)
+    node.setInertia(dart.dynamics.Inertia(mass, np.zeros(3), inertia))
+    return Body(name, mass, inertia, bool(table["fixed"]), skeleton, node)
+
+
+def build_world(scenario: dict) -> tuple[dart.simulation.World, dict[str, Body]]:
+    """A DART world holding every scenario body at its initial pose and velocity."""
+    world = dart.simulation.World()
+    world.setGravity(np.asarray(scenario["environment"]["gravity_world"], dtype=float))
+    world.setTimeStep(float(scenario["dynamics"]["internal_dt"]))
+    world.setTime(float(scenario["run"]["t_start"]))
+    bodies = {}
+    for name, table in scenario["bodies"].items():
+        body = _build_body(name, table)
+        world.addSkeleton(body.skeleton)
+        bodies[name] = body
+    return world, bodies
+
+
+@dataclass
+class WorldState:
+    """Everything needed to put the DART world back where it was."""
+
+    t: float
+    positions: dict[str, np.ndarray]
+    velocities: dict[str, np.ndarray]
+
+
+def save_state(world: dart.simulation.World, bodies: dict[str, Body]) -> WorldState:
+    moving = [b for b in bodies.values() if not b.fixed]
+    return WorldState(
+        world.getTime(),
+        {b.name: np.array(b.skeleton.getPositions()) for b in moving},
+        {b.name: np.array(b.skeleton.getVelocities()) for b in moving},
+    )
+
+
+def restore_state(world: dart.simulation.World, bodies: dict[str, Body], state: WorldState) -> None:
+    for name, q in state.positions.items():
+        bodies[name].skeleton.setPositions(q)
+        bodies[name].skeleton.setVelocities(state.velocities[name])
+    world.setTime(state.t)

@@ -1,0 +1,115 @@
+"""The recorder: every message of the run, as published, into one MCAP file.
+
+One channel per key, `msgpack` message encoding, each schema registered as JSON
+Schema. log_time is when the recorder received the message, publish_time the
+sender's `sent_ns`; the simulation time is the message's `t`. Metadata records
+hold the scenario, the software versions and, at the end, a completeness check
+against the coordinator's count of what was published.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import platform
+import time
+from importlib import metadata
+from pathlib import Path
+
+from mcap.writer import CompressionType, Writer
+
+from jettison.interface import messages, schemas, topics
+from jettison.interface.participant import Participant, RunContext
+
+log = logging.getLogger("jettison.recorder")
+
+VERSIONED = ("jettison", "eclipse-zenoh", "msgpack", "mcap", "numpy", "scipy", "numba", "dartpy",
+             "gmsh")
+CHUNK_BYTES = 256 * 1024  # small chunks: less is lost if the recorder itself is killed
+
+
+def software_versions() -> dict[str, str]:
+    out = {"python": platform.python_version()}
+    for name in VERSIONED:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+class Recorder(Participant):
+    reads = ("**",)
+    observer = True
+    software = "jettison-recorder"
+    linger_s = 5.0  # after the end, wait this long at most for messages still in flight
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.stream = None
+        self.writer: Writer | None = None
+        self.schema_ids: dict[str, int] = {}
+        self.channel_ids: dict[str, int] = {}
+        self.received: dict[str, int] = {}
+        self.expected: dict[str, int] | None = None
+
+    def setup(self, run: RunContext) -> None:
+        self.run = run
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.stream = open(self.path, "wb")
+        self.writer = Writer(self.stream, chunk_size=CHUNK_BYTES, compression=CompressionType.ZSTD)
+        self.writer.start(profile="jettison", library=f"jettison-recorder {software_versions()['jettison']}")
+        self.writer.add_metadata("scenario", {"json": json.dumps(run.scenario), "run_id": run.run_id})
+        self.writer.add_metadata("software", software_versions())
+
+    def on_sample(self, suffix: str, payload: bytes) -> None:
+        received_ns = time.time_ns()
+        message = messages.decode(payload)
+        channel = self._channel(suffix, message.get("schema", ""))
+        self.received[suffix] = self.received.get(suffix, 0) + 1
+        self.writer.add_message(channel, log_time=received_ns, data=payload,
+                                publish_time=int(message.get("sent_ns", received_ns)),
+                                sequence=self.received[suffix])
+        if suffix == topics.STATUS and message["state"] in ("completed", "failed"):
+            self.expected = dict(message["published"])
+
+    def _channel(self, suffix: str, schema_name: str) -> int:
+        if suffix not in self.channel_ids:
+            self.channel_ids[suffix] = self.writer.register_channel(
+                topics.key(self.run.run_id, suffix), "msgpack", self._schema(schema_name),
+                metadata={"suffix": suffix})
+        return self.channel_ids[suffix]
+
+    def _schema(self, name: str) -> int:
+        if name not in self.schema_ids:
+            data = json.dumps(schemas.json_schema(name)).encode() if name in schemas.SCHEMAS else b""
+            self.schema_ids[name] = self.writer.register_schema(
+                name or "unknown", "jsonschema" if data else "", data)
+        return self.schema_ids[name]
+
+    def missing(self) -> dict[str, int]:
+        """Messages the coordinator counted as published that have not reached us."""
+        if self.expected is None:
+            return {}
+        return {k: n - self.received.get(k, 0) for k, n in self.expected.items()
+                if self.received.get(k, 0) < n}
+
+    def settled(self) -> bool:
+        return self.expected is not None and not self.missing()
+
+    def teardown(self, status: str) -> None:
+        self.close(status)
+
+    def close(self, status: str) -> None:
+        if self.writer is None:
+            return
+        missing = self.missing()
+        if missing:
+            log.error("recorder: %d messages published but never received: %s",
+                      sum(missing.values()), missing)
+        self.writer.add_metadata("completeness", {
+            "status": status, "expected_known": str(self.expected is not None),
+            "missing": json.dumps(missing), "received": json.dumps(self.received)})
+        self.writer.finish()
+        self.stream.close()
+        self.writer = None
