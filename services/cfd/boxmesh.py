@@ -85,3 +85,28 @@ def box_mesh(
             on = np.all(lg[:, :, axis] == value, axis=1)
             side_index[on & (side_index < 0)] = 2 * axis + end
     return RawMesh(nodes=nodes, tets=tets, boundary_faces=boundary, boundary_patch=side_index, patches=patch_list)
+
+
+def carve(raw: RawMesh, remove: np.ndarray, patch: Patch) -> RawMesh:
+    """The mesh without the tets flagged in `remove`; the new inner boundary is `patch`.
+
+    Faces on the old boundary keep their patches; faces newly exposed (the surface of
+    the removed region) form the added patch, e.g. a wall around a body-shaped hole.
+    """
+    tets = raw.tets[~remove]
+    faces = tets[:, _TET_FACES].reshape(-1, 3)
+    keys = _face_keys(faces, raw.nodes.shape[0])
+    _, index, counts = np.unique(keys, return_index=True, return_counts=True)
+    boundary = faces[index[counts == 1]]
+    old_keys = _face_keys(raw.boundary_faces, raw.nodes.shape[0])
+    order = np.argsort(old_keys)
+    new_keys = _face_keys(boundary, raw.nodes.shape[0])
+    pos = np.minimum(np.searchsorted(old_keys[order], new_keys), len(order) - 1)
+    on_old = old_keys[order][pos] == new_keys
+    patch_id = np.where(on_old, raw.boundary_patch[order][pos], len(raw.patches)).astype(np.int32)
+    used = np.unique(tets)
+    renumber = np.full(raw.nodes.shape[0], -1, np.int64)
+    renumber[used] = np.arange(used.size)
+    return RawMesh(nodes=raw.nodes[used], tets=renumber[tets], boundary_faces=renumber[boundary],
+                   boundary_patch=patch_id, patches=[*raw.patches, patch],
+                   symmetry_planes=raw.symmetry_planes)

@@ -3,8 +3,10 @@
 A pose is the CM position in world (m) and the orientation quaternion (w, x, y, z),
 scalar first, that rotates body-frame vectors into world:
     x_world = position_world + R(q) x_body.
-At t = 0 the body frame is parallel to world with its origin at `cm_world`, so the
-default pose is (cm_world, (1, 0, 0, 0)).
+At t = 0 the body frame has its origin at `cm_world` and the orientation
+`orientation_wxyz` (default identity: parallel to world), which is also the default
+pose. Shapes are given in world at t = 0 (`nose_world`, `axis_world`, a file's
+coordinates) and brought into the body frame with that t = 0 pose.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ class PlacedBody:
     name: str
     kind: str  # "revolution", "stl" or "step"
     cm_reference_world: np.ndarray  # (3,) m, CM at t = 0: the body frame's origin then
+    rotation_reference: np.ndarray  # (3, 3) body -> world at t = 0
     position_world: np.ndarray  # (3,) m, current CM
     rotation: np.ndarray  # (3, 3) body -> world
     revolution: RevolutionShape | None = None
@@ -77,8 +80,9 @@ def placed_bodies(scenario: dict, poses: dict | None = None) -> list[PlacedBody]
 
 def _place(name: str, table: dict, pose) -> PlacedBody:
     cm = np.asarray(table["cm_world"], dtype=float)
+    rotation_0 = quaternion_to_matrix(table.get("orientation_wxyz", [1.0, 0.0, 0.0, 0.0]))
     if pose is None:
-        position, rotation = cm, np.eye(3)
+        position, rotation = cm, rotation_0
     else:
         position = np.asarray(pose[0], dtype=float)
         if position.shape != (3,) or not np.all(np.isfinite(position)):
@@ -88,17 +92,27 @@ def _place(name: str, table: dict, pose) -> PlacedBody:
     shape = table["shape"]
     kind = shape.get("kind")
     if kind == "revolution":
-        return PlacedBody(name, kind, cm, position, rotation,
-                          revolution=revolution_from_scenario(shape, cm))
+        return PlacedBody(name, kind, cm, rotation_0, position, rotation,
+                          revolution=_revolution_in_body_frame(shape, cm, rotation_0))
     if kind in IMPORTED_KINDS:
         if "file" not in shape:
             raise MeshInputError(f"bodies.{name}.shape: kind = {kind!r} needs a `file`")
         path = Path(shape["file"])
         if not path.is_file():
             raise MeshInputError(f"bodies.{name}.shape.file = {str(path)!r}: no such file")
-        return PlacedBody(name, kind, cm, position, rotation, file=path,
+        return PlacedBody(name, kind, cm, rotation_0, position, rotation, file=path,
                           scale=float(shape.get("scale", 1.0)))
     raise MeshInputError(f"bodies.{name}.shape.kind = {kind!r} is not one of {SHAPE_KINDS}")
+
+
+def _revolution_in_body_frame(shape: dict, cm: np.ndarray, rotation_0: np.ndarray
+                              ) -> RevolutionShape:
+    """The scenario's world-at-t=0 shape expressed in the (possibly rotated) body frame."""
+    parallel = revolution_from_scenario(shape, cm)  # body frame parallel to world
+    if np.allclose(rotation_0, np.eye(3), atol=0.0, rtol=0.0):
+        return parallel
+    return RevolutionShape(rotation_0.T @ parallel.nose_body, rotation_0.T @ parallel.axis_body,
+                           parallel.profile_s, parallel.profile_r)
 
 
 def revolution_world_axis(body: PlacedBody) -> tuple[np.ndarray, np.ndarray]:

@@ -59,7 +59,8 @@ def reference_bounds(bodies: list[PlacedBody], imported_bounds: dict) -> np.ndar
     boxes = []
     for body in bodies:
         if body.revolution is not None:
-            points = body.revolution.surface_samples(64, 32) + body.cm_reference_world
+            points = (body.revolution.surface_samples(64, 32) @ body.rotation_reference.T
+                      + body.cm_reference_world)
             boxes.append(np.vstack([points.min(axis=0), points.max(axis=0)]))
         else:
             boxes.append(imported_bounds[body.name])

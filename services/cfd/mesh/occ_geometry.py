@@ -106,15 +106,23 @@ def _imported_solid(body: PlacedBody) -> int:
         volumes, _ = occ.fuse(volumes[:1], volumes[1:])
     if body.scale != 1.0:
         occ.dilate(volumes, 0.0, 0.0, 0.0, body.scale, body.scale, body.scale)
-    occ.translate(volumes, *(-body.cm_reference_world))  # file is world at t = 0
+    # The file is in world at t = 0: body frame = R0^T (x - cm).
+    occ.translate(volumes, *(-body.cm_reference_world))
+    axis, angle = rotation_axis_angle(body.rotation_reference.T)
+    if angle > 0.0:
+        occ.rotate(volumes, 0.0, 0.0, 0.0, *axis, angle)
     return volumes[0][1]
 
 
 def imported_reference_bounds(body: PlacedBody) -> np.ndarray:
     """(2, 3) world bounds at t = 0 of an imported body (imports it, then removes it)."""
     tag = _imported_solid(body)
+    axis, angle = rotation_axis_angle(body.rotation_reference)  # body frame -> world at t = 0
+    if angle > 0.0:
+        occ.rotate([(3, tag)], 0.0, 0.0, 0.0, *axis, angle)
+    occ.translate([(3, tag)], *body.cm_reference_world)
     occ.synchronize()
-    box = np.array(occ.getBoundingBox(3, tag)).reshape(2, 3) + body.cm_reference_world
+    box = np.array(occ.getBoundingBox(3, tag)).reshape(2, 3)
     occ.remove([(3, tag)], recursive=True)
     return box
 
