@@ -135,6 +135,7 @@ class ParticipantRunner:
         self.context: RunContext | None = None
         self.seen: set[str] = set()  # participants whose ready messages reached us
         self.started = False
+        self.ended = False
         self._lock = threading.Lock()
 
     # -- Zenoh plumbing. Callbacks only enqueue: Zenoh calls must not block there.
@@ -244,6 +245,8 @@ class ParticipantRunner:
 
     def _handle(self, item: _Pending) -> str | None:
         if item.kind == "alive":
+            if self.ended:
+                return None  # the coordinator leaves once the run is over: expected
             raise ParticipantError("the coordinator is gone")
         reads_it = any(topics.matches(p, item.suffix) for p in self.participant.reads)
         if self.participant.observer and reads_it:
@@ -251,7 +254,8 @@ class ParticipantRunner:
         message = messages.decode(item.payload)
         if item.kind == "status":
             self.started = self.started or message["state"] == "running"
-            return message["state"] if message["state"] in ("completed", "failed") else None
+            self.ended = message["state"] in ("completed", "failed")
+            return message["state"] if self.ended else None
         if item.kind == "step":
             if message["stage"] == self.context.stage and not self.participant.observer:
                 self._run_step(message)

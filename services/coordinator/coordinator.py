@@ -22,6 +22,7 @@ from .schedule import Ledger, StepTimes, stages_of
 log = logging.getLogger("jettison.coordinator")
 
 STATUS_PERIOD_S = 0.5
+LEAVE_TIMEOUT_S = 10.0
 
 
 class RunFailure(RuntimeError):
@@ -61,6 +62,8 @@ class Coordinator:
         self.last_status_s = 0.0
         self.started_s = 0.0
         self.step_index = 0
+        self.left: set[str] = set()
+        self.finished = False
 
     # -- Zenoh callbacks only enqueue.
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -93,6 +96,8 @@ class Coordinator:
     def _run(self) -> int:
         try:
             self._admit()
+            # Statuses before everyone was connected may not have reached the recorder.
+            self.ledger.counts.pop(topics.STATUS, None)
             self._publish_status("running")
             self.started_s = time.monotonic()
             for n in range(self.times.count):
@@ -100,6 +105,8 @@ class Coordinator:
                 self._step(n)
             self._publish_status("completed", progress=1.0)
             log.info("completed %d steps", self.times.count)
+            self.finished = True
+            self._await_leaves()
             return 0
         except RunFailure as err:
             log.error("run failed: %s", err)
@@ -133,6 +140,16 @@ class Coordinator:
                                      f"within {self.step_timeout_s} s")
                 self._pump(0.5)
             self._publish_status("running", every=STATUS_PERIOD_S)
+
+    def _await_leaves(self) -> None:
+        """Stay (and so stay alive) until everyone has left, so that lingering observers
+        such as the recorder can finish; a participant failing now still counts."""
+        deadline = time.monotonic() + LEAVE_TIMEOUT_S
+        try:
+            while not self.roster.joined <= self.left and time.monotonic() < deadline:
+                self._pump(0.1)
+        except RunFailure as err:  # the run itself completed; say so, but do not undo it
+            log.error("after the run: %s", err)
 
     def _put(self, publisher: zenoh.Publisher, suffix: str, body: dict, step: int, t: float) -> None:
         publisher.put(messages.encode(messages.stamp(body, self.run_id, "coordinator", step, t)))
@@ -190,7 +207,9 @@ class Coordinator:
     def _handle(self, item: tuple) -> None:
         kind, a, b = item
         if kind == "alive":
-            if not b and a in self.roster.joined:
+            if not b and self.finished:
+                self.left.add(a)  # gone after the end: it has nothing more to say
+            elif not b and a in self.roster.joined and a not in self.left:
                 raise RunFailure(f"participant {a!r} died or stopped answering "
                                  f"(its liveliness token is gone)")
             return
@@ -203,5 +222,7 @@ class Coordinator:
             self.done[name] = message["step"]
             self.ledger.record(message["published"], message["step"])
             self.ledger.counts[suffix] = self.ledger.counts.get(suffix, 0) + 1
-        elif what == "leave" and message["reason"] not in ("completed",):
-            raise RunFailure(f"participant {name!r} left: {message['reason']}")
+        elif what == "leave":
+            self.left.add(name)
+            if message["reason"] != "completed":
+                raise RunFailure(f"participant {name!r} left: {message['reason']}")

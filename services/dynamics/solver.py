@@ -11,6 +11,20 @@ flips inside a step is located by bisection on the step length from the saved
 start state, the step redone up to the event, and the rest of the step continues
 with the joint removed or the spring detached.
 
+Time stepping. DART's step is semi-implicit Euler: v += h a(x); x += h v. That is
+leapfrog with the stored velocity read as v(t - h/2), so started from v(t0) as
+given, or kicked across a force jump with the new force over the whole step, it is
+first order: from rest it runs h/2 ahead (on the standard case every event came
+5e-5 s early at h = 1e-4). The solver keeps it second order by weighting the force
+of each kick as leapfrog does, with h_prev the previous step (0 at the start):
+
+    kick over step n = (h_prev F_old(t_n) + h_n F_new(t_n)) / 2
+
+F_old being the force set just before an event or load change at t_n (for a joint
+release it includes the joint's last reaction) and F_new the one after; without an
+event both are the same force. Gravity is applied the same way (DART's own gravity
+is off). Reported velocities are brought from t - h/2 to t by half a kick.
+
 Run `python -m jettison.services.dynamics.solver SCENARIO` to integrate a scenario
 without air to t_end and print the events and each body's motion.
 """
@@ -42,6 +56,9 @@ class DynamicsSolver:
     def __init__(self, scenario: dict):
         self.world, self.bodies = build_world(scenario)
         self.gravity_world = np.asarray(scenario["environment"]["gravity_world"], float)
+        self.world.setGravity(np.zeros(3))  # applied as a weighted kick, see above
+        self._h_prev = 0.0
+        self._old_pushes: list | None = None
         self.joints = build_joints(scenario, self.bodies, self.world)
         self.springs = build_springs(scenario, self.bodies)
         self.thrusters = build_thrusters(scenario, self.bodies)
@@ -67,6 +84,8 @@ class DynamicsSolver:
         """Integrate from t to t + dt under `loads` held constant; the state at t + dt."""
         if abs(t - self.time) > 1e-9 * max(1.0, abs(t)):
             raise ValueError(f"advance(t={t}): the solver is at t={self.time}")
+        if self._old_pushes is None:
+            self._old_pushes = self._pushes()  # with the previous step's loads
         self._loads = _checked_loads(loads or {}, self.bodies)
         found, self._pending = self._pending, []
         self._fire_due(found)
@@ -93,27 +112,36 @@ class DynamicsSolver:
 
     def _step(self, h: float, record: bool) -> None:
         before = self._velocities()
-        self._apply_forces()
+        self._apply_forces(h)
         self.world.setTimeStep(h)
         self.world.step()
         if record:
+            self._h_prev, self._old_pushes = h, None
             self._history = (self._history + [(self.time, self._velocities())])[-4:]
             if h >= SHORT_STEP * self.internal_dt:
                 self._update_reactions(before, h)
 
-    def _apply_forces(self) -> None:
-        """Loads, springs and thrusters on every moving body; gravity is DART's."""
+    def _pushes(self) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]:
+        """(body, force_world, point_world, couple_world) of gravity, loads, springs, thrust."""
+        pushes = [(n, b.mass * self.gravity_world, b.position_world(), np.zeros(3))
+                  for n, b in self.bodies.items() if not b.fixed]
+        pushes += [(n, f, self.bodies[n].position_world(), m) for n, (f, m) in self._loads.items()]
+        forces = [p for s in self.springs.values() for p in s.pushes(self.bodies)]
+        forces += [p for th in self.thrusters.values() for p in th.pushes(self.bodies, self.time)]
+        return pushes + [(n, f, p, np.zeros(3)) for n, f, p in forces]
+
+    def _apply_forces(self, h: float) -> None:
+        """The leapfrog-weighted kick: (h_prev F_old + h F_new) / (2 h) over this step."""
         self._applied = {}
-        pushes = [p for s in self.springs.values() for p in s.pushes(self.bodies)]
-        pushes += [p for th in self.thrusters.values() for p in th.pushes(self.bodies, self.time)]
-        for name, (force, moment) in self._loads.items():
-            self._add(name, force, self.bodies[name].position_world(), moment)
-        for name, force, point in pushes:
-            self._add(name, force, point, np.zeros(3))
+        new = self._pushes()
+        old = new if self._old_pushes is None else self._old_pushes
+        for pushes, weight in ((new, 0.5), (old, 0.5 * self._h_prev / h)):
+            for name, force, point, couple in pushes:
+                self._add(name, weight * force, point, weight * couple)
 
     def _add(self, name: str, force: np.ndarray, point_world: np.ndarray, couple: np.ndarray):
         body = self.bodies[name]
-        if body.fixed:
+        if body.fixed or not (np.any(force) or np.any(couple)):
             return
         body.node.addExtForce(force, point_world, False, False)
         body.node.addExtTorque(couple, False)
@@ -143,20 +171,31 @@ class DynamicsSolver:
 
     def _fire_due(self, found: list[dict]) -> None:
         """Fire every event due now, and those they trigger at once (e.g. alpha = 0)."""
-        fired = True
+        fired, before = True, None
         while fired:
             fired = False
             for joint in self.joints.values():
                 if joint.engaged and self._joint_due(joint):
+                    before = self._forces_before(before) + _reaction_pushes(joint)
                     joint.disengage(self.world)
                     self._record(found, ev.JOINT_RELEASE, joint.name, joint.bodies)
                     fired = True
             for spring in self.springs.values():
                 if spring.state == ACTIVE and spring.detach_margin(self.bodies) >= 0.0:
+                    before = self._forces_before(before)
                     spring.state = DETACHED
                     self._record(found, ev.SPRING_DETACH, spring.name,
                                  [spring.body_a, spring.body_p])
                     fired = True
+
+        if before is not None:
+            self._old_pushes = before
+
+    def _forces_before(self, before: list | None) -> list:
+        """The force set just before this step boundary's first event."""
+        if before is not None:
+            return before
+        return self._pushes() if self._old_pushes is None else self._old_pushes
 
     def _joint_due(self, joint) -> bool:
         t = self.time
@@ -192,7 +231,7 @@ class DynamicsSolver:
             if not owned:
                 continue
             applied = self._applied.get(name, (np.zeros(3), np.zeros(3)))
-            wrench = constraint_wrench(body, self.gravity_world, applied, before[name], h)
+            wrench = constraint_wrench(body, np.zeros(3), applied, before[name], h)
             split = split_among_joints(body, touching, wrench)
             for joint in owned:
                 joint.reaction_force_world, joint.reaction_moment_world = split[joint.name]
@@ -230,9 +269,12 @@ class DynamicsSolver:
         bodies = {}
         for name, b in self.bodies.items():
             rotation, omega = b.rotation_world(), b.angular_velocity_world()
+            acc, alpha = accelerations[name]
+            # Stored velocities are at t - h_prev/2 (leapfrog): half a kick to t.
+            velocity = b.velocity_world() + 0.5 * self._h_prev * acc
+            omega = omega + 0.5 * self._h_prev * alpha
             bodies[name] = BodyState(b.position_world(), quaternion_wxyz(rotation),
-                                     b.velocity_world(), omega, rotation.T @ omega,
-                                     *accelerations[name])
+                                     velocity, omega, rotation.T @ omega, acc, alpha)
         springs = {n: SpringState(**s.report(self.bodies)) for n, s in self.springs.items()}
         joints = {n: JointState(j.engaged, j.reaction_force_world.copy(),
                                 j.reaction_moment_world.copy()) for n, j in self.joints.items()}
@@ -242,6 +284,13 @@ class DynamicsSolver:
     def summary_extra(self) -> dict:
         """{"min_clearance": {"A-B": {"value": m, "t": s}}} over the run so far."""
         return {"min_clearance": {k: dict(v) for k, v in self._min_clearance.items()}}
+
+
+def _reaction_pushes(joint) -> list:
+    """A joint's last reaction as a push on both bodies: part of F_old at its release."""
+    point = joint.body0.point_world(joint.point_body0)
+    force, couple = joint.reaction_force_world, joint.reaction_moment_world
+    return [(joint.body0.name, force, point, couple), (joint.body1.name, -force, point, -couple)]
 
 
 def _clearance_pairs(scenario: dict, joints: dict) -> dict:

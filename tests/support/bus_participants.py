@@ -1,0 +1,42 @@
+"""Participants used by the bus tests, attached by `entry = "bus_participants:..."`."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from jettison.interface import messages, topics
+from jettison.interface.participant import Inputs, Participant, ParticipantError, RunContext
+
+
+class FollowingPointMass(Participant):
+    """Stage 1: a second body that copies the first one's state, shifted in y.
+
+    It checks the coupling order itself: at step n it must see the stage-0 state of step n.
+    """
+
+    reads = ("state/point",)
+    writes = ("state/shadow",)
+
+    def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict]:
+        seen = inputs["state/point"]
+        if abs(seen["t"] - (t + dt)) > 1e-12:
+            raise ParticipantError(f"at t = {t} saw state/point of t = {seen['t']}")
+        body = {k: seen[k] for k in messages.schemas.get("jettison.BodyState").fields}
+        body["body"] = "shadow"
+        body["position_world"] = seen["position_world"] + np.array([0.0, 1.0, 0.0])
+        return {topics.state("shadow"): messages.make("jettison.BodyState", **body)}
+
+
+class SlowPointMass(Participant):
+    """A do-little participant that takes a few milliseconds per step (to be killed)."""
+
+    writes = ("events/slow",)
+
+    def setup(self, run: RunContext) -> None:
+        self.delay = float(run.options.get("delay_s", 0.005))
+
+    def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict]:
+        time.sleep(self.delay)
+        return {}

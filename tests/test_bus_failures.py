@@ -1,0 +1,108 @@
+"""Failures: a participant killed mid-run, and bad scenario files."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from jettison.interface.mcap_reader import read_messages, read_metadata
+
+DATA = Path(__file__).parent / "data"
+SUPPORT = Path(__file__).parent / "support"
+
+
+def jettison(*args: str, **kw) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONPATH": str(SUPPORT)}
+    return subprocess.Popen([sys.executable, "-m", "jettison", *args], env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, **kw)
+
+
+def pids_of(*words: str) -> list[int]:
+    """Processes whose command line holds every word."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        if all(w in cmdline for w in words):
+            found.append(int(entry.name))
+    return found
+
+
+def wait_for(predicate, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_killed_participant_ends_the_run(tmp_path):
+    scenario = tmp_path / "slow.toml"
+    scenario.write_text((DATA / "bus_slow.toml").read_text().replace(
+        "../../config", str(Path(__file__).parents[1] / "config")))
+    out = tmp_path / "run"
+    launcher = jettison("run", str(scenario), "--out", str(out))
+    slow = lambda: pids_of("jettison", "service slow", str(scenario))  # noqa: E731
+    assert wait_for(slow, 60), "the slow participant never started"
+    # Let it step for a while, then kill it without a chance to say goodbye.
+    assert wait_for(lambda: (out / "run.mcap").exists() and (out / "run.mcap").stat().st_size
+                    > 300_000, 60)
+    victim = slow()[0]
+    os.kill(victim, signal.SIGKILL)
+    killed_at = time.monotonic()
+    output, _ = launcher.communicate(timeout=60)
+    ended_after = time.monotonic() - killed_at
+    assert launcher.returncode != 0
+    assert "'slow'" in output, output
+    # The coordinator notices within the link lease (1 s); the teardown adds little.
+    assert ended_after < 4.0, output
+    assert not pids_of("jettison", "service", str(scenario)), "processes left behind"
+
+    records = list(read_messages(out / "run.mcap"))
+    steps = [r.message["step"] for r in records if r.suffix == "participants/point_mass/done"]
+    assert steps == list(range(len(steps))) and len(steps) > 10
+    completeness = read_metadata(out / "run.mcap")["completeness"]
+    assert completeness["status"] == "failed"
+    assert completeness["missing"] == "{}"
+
+
+BAD_CASES = [
+    ("unknown key", "[run]\nname = 'x'\nt_end = 1.0\ncoupling_dt = 0.001\ncolour = 'red'\n",
+     "run.colour", "'red'"),
+    ("wrong type", "[run]\nname = 'x'\nt_end = 'soon'\ncoupling_dt = 0.001\n",
+     "run.t_end", "'soon'"),
+    ("negative dt", "[run]\nname = 'x'\nt_end = 1.0\ncoupling_dt = -0.001\n",
+     "run.coupling_dt", "-0.001"),
+    ("unknown body", "extends = 'BASE'\n[joints.J9]\nbodies = ['booster_right', 'nobody']\n"
+     "point_world = [0.0, 0.0, 0.0]\nrelease = { kind = 'time', t = 0.1 }\n",
+     "joints.J9.bodies", "'nobody'"),
+    ("negative stroke", "extends = 'BASE'\n[springs.S1]\nstroke = -0.1\n",
+     "springs.S1.stroke", "-0.1"),
+    ("singular inertia", "extends = 'BASE'\n[bodies.booster_left]\n"
+     "inertia_body = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]\n",
+     "bodies.booster_left.inertia_body", "positive definite"),
+]
+
+
+@pytest.mark.parametrize("case,text,key,value", BAD_CASES, ids=[c[0] for c in BAD_CASES])
+def test_bad_scenario_fails_before_anything_starts(tmp_path, case, text, key, value):
+    base = Path(__file__).parents[1] / "config" / "standard.toml"
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("BASE", str(base)))
+    out = tmp_path / "run"
+    proc = jettison("run", str(bad), "--out", str(out))
+    output, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 2
+    assert str(bad) in output and key in output and value in output, output
+    assert not out.exists(), "a run directory was made: something started"

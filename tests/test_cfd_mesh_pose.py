@@ -1,0 +1,135 @@
+"""Meshes regenerated at moved poses, and symmetry planes that the poses allow or break."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import gmsh
+import numpy as np
+import pytest
+
+from jettison.interface.shapes import revolution_from_scenario
+from jettison.services.cfd.mesh.checks import area_vectors
+from jettison.services.cfd.mesh.generate import generate_mesh
+from jettison.services.cfd.mesh.quality import tet_volumes
+from jettison.services.cfd.mesh.symmetry import SymmetryError
+
+STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
+BOOSTER_CM = np.array([12.5, 1.30, 0.0])
+
+
+def load_standard() -> dict:
+    with STANDARD.open("rb") as handle:
+        return tomllib.load(handle)
+
+
+def quaternion_about(axis, degrees: float) -> np.ndarray:
+    """(w, x, y, z) of a rotation by `degrees` about the unit `axis`."""
+    half = np.radians(degrees) / 2.0
+    return np.concatenate([[np.cos(half)], np.sin(half) * np.asarray(axis, dtype=float)])
+
+
+def rotation_z(degrees: float) -> np.ndarray:
+    c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@pytest.fixture(scope="module")
+def moved():
+    """Booster rotated 2 deg about z about its CM and moved 0.1 m in +y (away from the core)."""
+    scenario = load_standard()
+    pose = (BOOSTER_CM + [0.0, 0.1, 0.0], quaternion_about([0, 0, 1], 2.0))
+    return scenario, generate_mesh(scenario, "draft", poses={"booster_right": pose})
+
+
+def test_moved_booster_wall_lies_on_the_moved_shape(moved):
+    """Reference: the shape's exact signed distance (interface/shapes.py) after mapping
+    wall nodes back to the body frame with x_body = R_z(2 deg)^T (x - p), written here
+    independently of the generator. gmsh places wall nodes on the exact OCC cone and
+    cylinder surfaces, so |d| is round-off; 1e-7 m is OCC's confusion tolerance. The
+    same nodes are >= 5 cm off the unmoved shape, so the check discriminates."""
+    scenario, mesh = moved
+    table = scenario["bodies"]["booster_right"]
+    shape = revolution_from_scenario(table["shape"], table["cm_world"])
+    faces = mesh.boundary_faces[mesh.boundary_patch == mesh.patch_index("booster_right")]
+    wall = mesh.nodes[np.unique(faces)]
+    body = (wall - (BOOSTER_CM + [0.0, 0.1, 0.0])) @ rotation_z(2.0)
+    assert np.max(np.abs(shape.signed_distance(body))) < 1e-7
+    unmoved = wall - BOOSTER_CM
+    assert np.max(np.abs(shape.signed_distance(unmoved))) > 0.05
+
+
+def test_moved_mesh_is_valid_and_closed(moved):
+    """Reference: as for the t = 0 mesh: positive tets, zero total area vector
+    (round-off: 1e-12 of the summed |S_f|), the unmoved core wall still on the core."""
+    scenario, mesh = moved
+    assert np.all(tet_volumes(mesh.nodes, mesh.tets) > 0.0)
+    areas = area_vectors(mesh.nodes, mesh.boundary_faces)
+    assert np.all(np.abs(areas.sum(axis=0)) < 1e-12 * np.abs(areas).sum())
+    core = scenario["bodies"]["core"]
+    shape = revolution_from_scenario(core["shape"], core["cm_world"])
+    faces = mesh.boundary_faces[mesh.boundary_patch == mesh.patch_index("core")]
+    nodes = mesh.nodes[np.unique(faces)] - np.asarray(core["cm_world"])
+    assert np.max(np.abs(shape.signed_distance(nodes))) < 1e-7
+
+
+@pytest.mark.parametrize("pose", [
+    (BOOSTER_CM, quaternion_about([0, 1, 0], 2.0)),  # pitched: axis leaves z = 0
+    (BOOSTER_CM + [0.0, 0.0, 0.1], [1.0, 0.0, 0.0, 0.0]),  # lifted off the plane
+])
+def test_symmetry_plane_broken_by_the_pose_is_refused(pose):
+    """Reference: a half domain z >= 0 is exact only if the bodies are their own mirror
+    image in z; a pitched or lifted booster is not, so generation must refuse, naming
+    the body and the plane, before any meshing."""
+    scenario = load_standard()
+    with pytest.raises(SymmetryError, match=r"booster_right.*z = 0"):
+        generate_mesh(scenario, "draft", poses={"booster_right": pose})
+
+
+def test_quarter_domain_meshes_one_booster_of_the_mirror_pair():
+    """Reference: with symmetry y and z the standard case is exact on the quarter
+    y >= 0, z >= 0: the left booster is the mirror of the right one (reported in
+    info["mirror_of"]), the core is quartered. Fluid volume = quarter box - core/4 -
+    right booster/2, to within the inscribed-faceting deficit, which is below
+    (2/3) A h²/(8 r) summed over the walls: < 0.3 m³ on draft (bound 0.5 m³ here)."""
+    scenario = load_standard()
+    scenario["cfd"]["symmetry"] = ["y", "z"]
+    mesh = generate_mesh(scenario, "draft")
+    assert mesh.info["mirror_of"] == {"booster_left": "booster_right"}
+    assert [p.name for p in mesh.patches] == ["core", "booster_right", "farfield",
+                                             "symmetry_y", "symmetry_z"]
+    lower, upper = (np.array(mesh.info["farfield"][k]) for k in ("lower_m", "upper_m"))
+    volume = {name: revolution_from_scenario(t["shape"], t["cm_world"]).volume()
+              for name, t in scenario["bodies"].items()}
+    exact = np.prod(upper - lower) - volume["core"] / 4 - volume["booster_right"] / 2
+    excess = tet_volumes(mesh.nodes, mesh.tets).sum() - exact
+    assert 0.0 <= excess < 0.5
+    sym_y = mesh.boundary_faces[mesh.boundary_patch == mesh.patch_index("symmetry_y")]
+    assert np.all(np.abs(mesh.nodes[sym_y][..., 1]) < 1e-12)
+
+
+def test_quarter_domain_refused_when_boosters_are_not_mirror_images():
+    """Reference: y-symmetry needs the left booster to be the mirror of the right;
+    moving only the right one by 0.1 m in y breaks that, so it is refused."""
+    scenario = load_standard()
+    scenario["cfd"]["symmetry"] = ["y", "z"]
+    pose = (BOOSTER_CM + [0.0, 0.1, 0.0], [1.0, 0.0, 0.0, 0.0])
+    with pytest.raises(SymmetryError, match=r"booster_(right|left).*y = 0"):
+        generate_mesh(scenario, "draft", poses={"booster_right": pose})
+
+
+def test_gmsh_state_is_left_as_found():
+    """Reference: the API contract: a caller without gmsh running finds it finalized
+    afterwards; a caller with gmsh running keeps it, and its current model."""
+    scenario = load_standard()
+    generate_mesh(scenario, "draft")
+    assert not gmsh.isInitialized()
+    gmsh.initialize()
+    try:
+        gmsh.model.add("callers_model")
+        generate_mesh(scenario, "draft")
+        assert gmsh.isInitialized()
+        assert gmsh.model.getCurrent() == "callers_model"
+    finally:
+        gmsh.finalize()
