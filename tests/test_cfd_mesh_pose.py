@@ -8,9 +8,8 @@ from pathlib import Path
 import gmsh
 import numpy as np
 import pytest
-
 from jettison.interface.shapes import revolution_from_scenario
-from jettison.services.cfd.mesh.checks import area_vectors
+from jettison.services.cfd.mesh.checks import area_vectors, faceting_volume_bound
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_volumes
 from jettison.services.cfd.mesh.symmetry import SymmetryError
@@ -91,8 +90,7 @@ def test_quarter_domain_meshes_one_booster_of_the_mirror_pair():
     """Reference: with symmetry y and z the standard case is exact on the quarter
     y >= 0, z >= 0: the left booster is the mirror of the right one (reported in
     info["mirror_of"]), the core is quartered. Fluid volume = quarter box - core/4 -
-    right booster/2, to within the inscribed-faceting deficit, which is below
-    (2/3) A h²/(8 r) summed over the walls: < 0.3 m³ on draft (bound 0.5 m³ here)."""
+    right booster/2, larger by 0 .. the inscribed-faceting bound of checks.py."""
     scenario = load_standard()
     scenario["cfd"]["symmetry"] = ["y", "z"]
     mesh = generate_mesh(scenario, "draft")
@@ -103,8 +101,14 @@ def test_quarter_domain_meshes_one_booster_of_the_mirror_pair():
     volume = {name: revolution_from_scenario(t["shape"], t["cm_world"]).volume()
               for name, t in scenario["bodies"].items()}
     exact = np.prod(upper - lower) - volume["core"] / 4 - volume["booster_right"] / 2
+    bound = 0.0
+    for name in ("core", "booster_right"):
+        table = scenario["bodies"][name]
+        shape = revolution_from_scenario(table["shape"], table["cm_world"])
+        faces = mesh.boundary_faces[mesh.boundary_patch == mesh.patch_index(name)]
+        bound += faceting_volume_bound(mesh.nodes[faces] - np.asarray(table["cm_world"]), shape)
     excess = tet_volumes(mesh.nodes, mesh.tets).sum() - exact
-    assert 0.0 <= excess < 0.5
+    assert -1e-9 * exact <= excess <= bound
     sym_y = mesh.boundary_faces[mesh.boundary_patch == mesh.patch_index("symmetry_y")]
     assert np.all(np.abs(mesh.nodes[sym_y][..., 1]) < 1e-12)
 

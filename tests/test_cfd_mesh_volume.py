@@ -7,9 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from jettison.interface.shapes import revolution_from_scenario
-from jettison.services.cfd.mesh.checks import enclosed_volume
+from jettison.services.cfd.mesh.checks import enclosed_volume, faceting_volume_bound
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_volumes
 
@@ -28,29 +27,13 @@ def meshed(request):
 
 
 def faceting_bound(mesh, scenario, body: str) -> float:
-    """Upper bound (m³) of the volume a body's inscribed wall triangles miss.
-
-    Each wall triangle's nodes lie on the body's (convex) surface, so the triangle
-    lies inside the body and misses at most its area times the chord sagitta
-    delta = r - sqrt(r² - h²/4) (circle of radius r, chord h), with h the longest
-    edge and r the largest distance of its nodes from the axis (delta grows with h²/r,
-    and on a cone r only grows toward the larger end). Flat faces (the base) miss 0.
-    A circumferential chord misses exactly 2/3 of A delta, so the bound is ~1.5x the
-    expected error; a priori ~(2/3) A_wall h_wall²/(8 r), 0.6 m³ on `draft`.
-    """
+    """Bound of the volume the body's inscribed wall triangles miss (checks.py states
+    the estimate: area x chord sagitta; a priori ~(2/3) A_wall h_wall²/(8 r), 0.6 m³
+    on `draft`)."""
     table = scenario["bodies"][body]
     shape = revolution_from_scenario(table["shape"], table["cm_world"])
     faces = mesh.boundary_faces[mesh.boundary_patch == mesh.patch_index(body)]
-    points = mesh.nodes[faces] - np.asarray(table["cm_world"])  # t = 0: body = world - CM
-    s, rho = shape.to_axial(points.reshape(-1, 3))
-    s, rho = s.reshape(-1, 3), rho.reshape(-1, 3)
-    edges = np.linalg.norm(points - np.roll(points, 1, axis=1), axis=2).max(axis=1)
-    r = rho.max(axis=1)
-    sagitta = r - np.sqrt(np.maximum(r**2 - edges**2 / 4.0, 0.0))
-    flat = np.ptp(s, axis=1) < 1e-9
-    area = 0.5 * np.linalg.norm(np.cross(points[:, 1] - points[:, 0],
-                                         points[:, 2] - points[:, 0]), axis=1)
-    return float(np.sum(np.where(flat, 0.0, area * sagitta)))
+    return faceting_volume_bound(mesh.nodes[faces] - np.asarray(table["cm_world"]), shape)
 
 
 def test_every_tet_has_positive_volume(meshed):

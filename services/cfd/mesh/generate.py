@@ -25,8 +25,13 @@ from .bodies import PlacedBody, placed_bodies
 from .errors import MeshInputError
 from .extract import mesh_arrays
 from .farfield import FarField, far_field_box, reference_bounds
-from .occ_geometry import (body_solid, boundary_surface_kinds, fluid_volume, gmsh_model,
-                           imported_reference_bounds)
+from .occ_geometry import (
+    body_solid,
+    boundary_surface_kinds,
+    fluid_volume,
+    gmsh_model,
+    imported_reference_bounds,
+)
 from .quality import quality_summary
 from .raw import Patch, RawMesh
 from .sizing import make_size_callback

@@ -30,6 +30,7 @@ def gmsh_model(name: str, threads: int):
     owner = not gmsh.isInitialized()
     if owner:
         gmsh.initialize(readConfigFiles=False)
+    callers_model = None if owner else gmsh.model.getCurrent()
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.option.setNumber("General.NumThreads", threads)
     gmsh.model.add(name)
@@ -40,6 +41,8 @@ def gmsh_model(name: str, threads: int):
         gmsh.model.remove()
         if owner:
             gmsh.finalize()
+        elif callers_model:
+            gmsh.model.setCurrent(callers_model)
 
 
 def body_solid(body: PlacedBody) -> int:
