@@ -17,7 +17,7 @@ ARRAY_KEYS = frozenset(("dtype", "shape", "data"))
 
 def _encode_default(obj: Any) -> Any:
     if isinstance(obj, np.ndarray):
-        arr = np.ascontiguousarray(obj)
+        arr = obj if obj.flags.c_contiguous else obj.copy(order="C")  # keeps 0-d arrays 0-d
         little = arr.astype(arr.dtype.newbyteorder("<"), copy=False)
         return {"dtype": little.dtype.str, "shape": list(arr.shape), "data": little.tobytes()}
     if isinstance(obj, np.generic):
@@ -27,7 +27,7 @@ def _encode_default(obj: Any) -> Any:
 
 def _decode_hook(obj: dict) -> Any:
     if len(obj) == 3 and ARRAY_KEYS.issuperset(obj):
-        return np.frombuffer(obj["data"], dtype=np.dtype(obj["dtype"])).reshape(obj["shape"]).copy()
+        return np.frombuffer(obj["data"], dtype=np.dtype(obj["dtype"])).reshape(tuple(obj["shape"])).copy()
     return obj
 
 

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .world import cross
+
 
 def _cross_matrix(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
@@ -31,7 +33,7 @@ def constraint_wrench(body, gravity: np.ndarray, applied: tuple[np.ndarray, np.n
     rotation = body.rotation_world()
     inertia_world = rotation @ body.inertia_body @ rotation.T
     force = body.mass * (v1 - v0) / h - body.mass * gravity - applied[0]
-    moment = (inertia_world @ ((w1 - w0) / h) + np.cross(w1, inertia_world @ w1)
+    moment = (inertia_world @ ((w1 - w0) / h) + cross(w1, inertia_world @ w1)
               - applied[1])
     return force, moment
 

@@ -42,7 +42,7 @@ from .reactions import constraint_wrench, split_among_joints
 from .results import BodyState, JointState, SpringState, StepResult
 from .springs import ACTIVE, DETACHED, INACTIVE, build_springs
 from .thrusters import build_thrusters
-from .world import build_world, quaternion_wxyz, restore_state, save_state
+from .world import build_world, cross, quaternion_wxyz, restore_state, save_state
 
 #: A recorded step shorter than this fraction of internal_dt does not update the
 #: reactions: its finite-difference accelerations are dominated by DART's drift
@@ -147,7 +147,7 @@ class DynamicsSolver:
         body.node.addExtTorque(couple, False)
         f, m = self._applied.get(name, (np.zeros(3), np.zeros(3)))
         arm = point_world - body.position_world()
-        self._applied[name] = (f + force, m + couple + np.cross(arm, force))
+        self._applied[name] = (f + force, m + couple + cross(arm, force))
 
     def _velocities(self) -> dict:
         return {n: (b.velocity_world(), b.angular_velocity_world())

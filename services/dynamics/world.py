@@ -16,6 +16,12 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for 3-vectors; np.cross costs ~50 us a call, which dominated a step."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 @dataclass
 class Body:
     """One scenario body and its DART handles."""
@@ -47,7 +53,7 @@ class Body:
     def point_velocity_world(self, offset_body: np.ndarray) -> np.ndarray:
         """v_P = v_cm + omega x (R offset)."""
         arm = self.rotation_world() @ offset_body
-        return self.velocity_world() + np.cross(self.angular_velocity_world(), arm)
+        return self.velocity_world() + cross(self.angular_velocity_world(), arm)
 
     def offset_body_of(self, point_world: np.ndarray) -> np.ndarray:
         """Body-frame offset from the CM of a world point at the current pose."""
