@@ -1,0 +1,103 @@
+"""Scenario inputs to the mesh generator: far-field defaults, imported STEP, bad input."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import gmsh
+import numpy as np
+import pytest
+from jettison.services.cfd.mesh.bodies import placed_bodies
+from jettison.services.cfd.mesh.checks import area_vectors
+from jettison.services.cfd.mesh.errors import MeshInputError
+from jettison.services.cfd.mesh.farfield import far_field_box, reference_bounds
+from jettison.services.cfd.mesh.generate import generate_mesh
+from jettison.services.cfd.mesh.quality import tet_volumes
+
+STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
+
+
+def load_standard() -> dict:
+    with STANDARD.open("rb") as handle:
+        return tomllib.load(handle)
+
+
+def default_box(scenario: dict):
+    bodies = placed_bodies(scenario)
+    return far_field_box(scenario, reference_bounds(bodies, {}), ("z",))
+
+
+def test_default_far_field_lets_the_nose_mach_cone_out_through_the_outflow_face():
+    """Reference: shared/standard-case.md: Mach angle asin(1/1.6) = 38.7 deg. The cone
+    from the core's nose (0, 0, 0) has radius (x_out - 0) tan(38.7 deg) at the outflow
+    plane; it must be inside the side faces there (else it leaves through a side)."""
+    box = default_box(load_standard())
+    cone_radius = box.upper[0] * np.tan(np.radians(38.68))
+    assert cone_radius < min(box.upper[1], -box.lower[1], box.upper[2])
+    assert box.lower[2] == 0.0 and box.lower[0] < 0.0 and box.upper[0] > 19.0
+
+
+def test_far_field_keys_override_the_defaults():
+    """Reference: the [cfd] keys are distances (m) beyond the bodies' t = 0 bounding box
+    x in [0, 19], y in [-1.8, 1.8], z in [-0.75, 0.75] (standard-case.md geometry)."""
+    scenario = load_standard()
+    scenario["cfd"].update(farfield_upstream=3.0, farfield_downstream=5.0, farfield_lateral=8.0)
+    box = default_box(scenario)
+    assert np.allclose(box.lower, [-3.0, -9.8, 0.0], atol=1e-9)
+    assert np.allclose(box.upper, [24.0, 9.8, 8.75], atol=1e-9)
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda s: s["cfd"].update(farfield_lateral=-1.0), "cfd.farfield_lateral"),
+    (lambda s: s["cfd"].update(symmetry=["x"]), "cfd.symmetry"),
+    (lambda s: s["bodies"]["core"]["shape"].update(kind="stl", file=__file__),
+     "bodies.core.shape.kind = 'stl'"),
+    (lambda s: s["bodies"]["core"]["shape"].update(kind="blob"), "bodies.core.shape.kind"),
+    (lambda s: s["flow"].update(direction_world=[0.0, 1.0, 0.0]), "flow.direction_world"),
+])
+def test_bad_input_is_refused_naming_the_key(change, match):
+    """Reference: the style rule: bad input gets a ValueError naming key and value."""
+    scenario = load_standard()
+    change(scenario)
+    with pytest.raises(MeshInputError, match=match):
+        generate_mesh(scenario, "draft")
+
+
+def test_unknown_preset_and_pose_are_refused():
+    """Reference: the preset table and the scenario's bodies are the only valid names."""
+    scenario = load_standard()
+    with pytest.raises(MeshInputError, match="preset = 'ultra'"):
+        generate_mesh(scenario, "ultra")
+    with pytest.raises(MeshInputError, match="unknown bodies"):
+        generate_mesh(scenario, "draft", poses={"stage2": ((0, 0, 0), (1, 0, 0, 0))})
+
+
+def test_step_body_is_imported_and_cut_exactly(tmp_path):
+    """Reference: a 1 m cube written as STEP (by gmsh's OCC), imported as a body: its
+    faces are flat, so fluid = box - 1 m³ to round-off (1e-9 relative), and its wall
+    patch is closed (zero area vector) with area 6 m²."""
+    step = tmp_path / "cube.step"
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.occ.addBox(4.5, -0.5, -0.5, 1.0, 1.0, 1.0)
+        gmsh.model.occ.synchronize()
+        gmsh.write(str(step))
+    finally:
+        gmsh.finalize()
+    scenario = {
+        "flow": {"mach": 1.6, "direction_world": [1.0, 0.0, 0.0]},
+        "bodies": {"cube": {"cm_world": [5.0, 0.0, 0.0],
+                            "shape": {"kind": "step", "file": str(step)}}},
+        "cfd": {"farfield_upstream": 1.0, "farfield_downstream": 1.5, "farfield_lateral": 1.0},
+    }
+    mesh = generate_mesh(scenario, "draft")
+    lower, upper = (np.array(mesh.info["farfield"][k]) for k in ("lower_m", "upper_m"))
+    assert np.allclose(lower, [3.5, -1.5, -1.5]) and np.allclose(upper, [7.0, 1.5, 1.5])
+    volume = tet_volumes(mesh.nodes, mesh.tets)
+    assert np.all(volume > 0.0)
+    assert volume.sum() == pytest.approx(np.prod(upper - lower) - 1.0, rel=1e-9)
+    wall = mesh.boundary_faces[mesh.boundary_patch == mesh.patch_index("cube")]
+    assert np.allclose(area_vectors(mesh.nodes, wall).sum(axis=0), 0.0, atol=1e-12)
+    assert np.linalg.norm(area_vectors(mesh.nodes, wall), axis=1).sum() == pytest.approx(6.0)
