@@ -92,8 +92,9 @@ class Participant:
     def setup(self, run: RunContext) -> None:
         """Called once after joining, before step 0."""
 
-    def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict]:
-        """Advance from t to t + dt; return {topic suffix: message body}."""
+    def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict | list[dict]]:
+        """Advance from t to t + dt; return {topic suffix: message body, or a list of
+        them published in order (several events in one step)}."""
         return {}
 
     def on_sample(self, suffix: str, payload: bytes) -> None:
@@ -273,8 +274,9 @@ class ParticipantRunner:
         started = time.perf_counter()
         outputs = self.participant.step(t, dt, self.inputs)
         compute_s = time.perf_counter() - started
-        for suffix, body in (outputs or {}).items():
-            self.publish(suffix, body, step=n, t=t + dt)
+        for suffix, bodies in (outputs or {}).items():
+            for body in bodies if isinstance(bodies, list) else [bodies]:
+                self.publish(suffix, body, step=n, t=t + dt)
         done = messages.make("jettison.StepDone", published=dict(self.published_in_step),
                              compute_s=compute_s)
         self.publish(topics.done(self.name), done, step=n, t=t + dt)

@@ -101,7 +101,7 @@ SCHEMAS = {s.name: s for s in [
         "pair": ("str", "A-B"), "distance": ("f64", "m, negative when they overlap"),
         "point_a_world": ("vec3", "m, nearest point on A"),
         "point_b_world": ("vec3", "m, nearest point on B"),
-    }),
+    }, optional=("point_a_world", "point_b_world")),
     _schema("Event", "Something that happened at an exact time inside a step.", {
         "kind": ("str", "joint_release | spring_activate | spring_detach | contact | ..."),
         "name": ("str", "joint, spring, thruster or pair name"),
