@@ -25,7 +25,7 @@ class DualTimeSettings:
     subiteration_drop: float = 3.0  # orders of magnitude per physical step
     max_subiterations: int = 50
     cfl: float = 50.0  # pseudo-time CFL
-    omega: float = 1.5
+    omega: float = 1.0
 
 
 @dataclass

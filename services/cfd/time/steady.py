@@ -22,12 +22,12 @@ from .lusgs import lusgs_sweeps, streamwise_order
 @dataclass
 class SteadySettings:
     scheme: str = "lusgs"  # or "explicit"
-    cfl: float = 50.0
+    cfl: float = 100.0
     cfl_start: float = 2.0
     cfl_growth: float = 1.2
     max_iterations: int = 500
     residual_drop: float = 6.0  # orders of magnitude
-    omega: float = 1.5
+    omega: float = 1.0
     freeze_limiter_drop: float = 3.0
     report_every: int = 10
 
@@ -74,8 +74,8 @@ class SteadySolver:
         self.R = np.zeros((m, 5))
         self.dU = np.zeros((m, 5))
 
-    def implicit_update(self, U: np.ndarray, R: np.ndarray, diagonal: np.ndarray) -> None:
-        """dU from LU-SGS for residual R and diagonal D, then U += dU (positivity kept)."""
+    def implicit_update(self, U: np.ndarray, R: np.ndarray, diagonal: np.ndarray) -> bool:
+        """dU from LU-SGS for residual R and diagonal D, then U += dU; True if dU was clipped."""
         op, s = self.op, self.settings
         m = op.mesh
         lusgs_sweeps(self.order, self.rank, U, R, diagonal, m.cell_neighbours, m.cell_faces,
