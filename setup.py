@@ -7,6 +7,8 @@ The design keeps them at the repository's top; installed, they are
 from setuptools import find_packages, setup
 
 ROOTS = {"jettison": "jettison", "jettison.interface": "interface", "jettison.services": "services"}
+# The shipped scenarios travel inside the package, so that a regular install can run them.
+DATA = {"jettison.config": "config"}
 
 
 def mapped_packages() -> list[str]:
@@ -17,4 +19,5 @@ def mapped_packages() -> list[str]:
     return packages
 
 
-setup(package_dir=ROOTS, packages=mapped_packages())
+setup(package_dir={**ROOTS, **DATA}, packages=mapped_packages() + list(DATA),
+      package_data={"jettison.config": ["*.toml", "examples/*.toml"]})

@@ -9,6 +9,7 @@ set the offending key, the dotted key and the value, raised before anything runs
 from __future__ import annotations
 
 import tomllib
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -17,17 +18,16 @@ from .schema import scenario_spec
 from .spec import Context, ScenarioError
 from .validate import validate_table
 
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
 BUILTIN = {"standard": "standard.toml"}
 
 
 def builtin_scenario_path(name: str = "standard") -> Path:
     """The path of a scenario shipped with jettison (the standard case by default)."""
-    candidates = [CONFIG_DIR / BUILTIN.get(name, name), Path(__file__).parent / "builtin" / BUILTIN.get(name, name)]
-    for path in candidates:
-        if path.is_file():
-            return path
-    raise FileNotFoundError(f"no built-in scenario {name!r}; looked in {[str(c) for c in candidates]}")
+    config = Path(str(resources.files("jettison.config")))
+    path = config / BUILTIN.get(name, name)
+    if not path.is_file():
+        raise FileNotFoundError(f"no built-in scenario {name!r} in {config}")
+    return path
 
 
 def load_scenario(path: str | Path) -> dict:

@@ -1,0 +1,1 @@
+"""The scenarios shipped with jettison: the standard case, its variants, examples."""
