@@ -16,6 +16,7 @@ from __future__ import annotations
 import cProfile
 import queue
 import sys
+import time
 
 from jettison.interface import transport
 from jettison.interface.participant import Inputs, Participant, RunContext
@@ -66,3 +67,19 @@ if __name__ == "__main__":
     if len(sys.argv) != 4 or sys.argv[1] != "echo":
         sys.exit("usage: _lockstep_participants.py echo ENDPOINT RUN_ID")
     echo(sys.argv[2], sys.argv[3])
+
+
+class TimedIdleParticipant(IdleParticipant):
+    """Idle, and writes the wall clock (ns) at each step's entry to the option `timing`."""
+
+    def setup(self, run: RunContext) -> None:
+        self.timing_path = run.options["timing"]
+        self.entries: list[int] = []
+
+    def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict]:
+        self.entries.append(time.time_ns())
+        return {}
+
+    def teardown(self, status: str) -> None:
+        with open(self.timing_path, "w") as f:
+            f.write("\n".join(map(str, self.entries)))

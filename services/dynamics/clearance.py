@@ -4,8 +4,11 @@ clearance(A, B) = min over points p on A's surface of B.signed_distance(p), whic
 exact for disjoint bodies (and negative once they overlap), B's signed distance
 being exact for a body of revolution. The search runs on a coarse set of A's
 surface samples, then refines around the best few samples in A's surface
-parameters (s along the axis, phi around it) by shrinking local grids: the grid
-spacing ends at (10 m / 60) / 3^5, well under a millimetre.
+parameters (s along the axis, phi around it) by local grids halved each round: the
+spacing ends near (10 m / 40) / 2^6 = 4 mm in s, and since the distance is smooth
+at its minimum the error is second order in it (under 0.1 mm against a dense
+brute-force search, tests/test_dynamics_clearance.py). The flat base disc of A is
+represented by its rim only.
 """
 
 from __future__ import annotations
@@ -14,10 +17,10 @@ import numpy as np
 
 from jettison.interface.shapes import RevolutionShape, _perpendicular_pair
 
-COARSE_AXIAL, COARSE_AROUND = 60, 24
+COARSE_AXIAL, COARSE_AROUND = 40, 16
 SEEDS = 2
-GRID = 7
-ROUNDS = 5
+GRID = 5
+ROUNDS = 7
 
 
 class SurfaceParameters:
@@ -59,7 +62,7 @@ def _one_way(params: SurfaceParameters, other: RevolutionShape,
             dd = distance(pts)
             i = int(np.argmin(dd))
             s0, phi0 = np.clip(s_grid.ravel()[i], 0.0, params.shape.length), phi_grid.ravel()[i]
-            ds, dphi = ds / 3.0, dphi / 3.0
+            ds, dphi = ds / 2.0, dphi / 2.0
         if dd[i] < best_value:
             best_value, best_point = float(dd[i]), pts[i]
     return best_value, best_point

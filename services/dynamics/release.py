@@ -14,7 +14,6 @@ Two families:
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 
 class Release:
@@ -62,12 +61,15 @@ class NeverRelease(Release):
 
 
 def twist_angle(rotation: np.ndarray, axis: np.ndarray) -> float:
-    """Signed rotation angle about a unit axis (swing-twist split), rad, in (-pi, pi].
+    """Signed rotation angle about a unit axis (swing-twist split), rad, in (-pi, pi).
 
-    For q = (w, v) the twist about a is 2 atan2(v . a, w).
+    For the quaternion q = (w, v) of R the twist about a is 2 atan2(v . a, w); with
+    4 w v = (R32 - R23, R13 - R31, R21 - R12) = d and 4 w^2 = 1 + tr R, that is
+    2 atan2(d . a, 1 + tr R) (w > 0: the relative rotation stays below 180 deg).
     """
-    x, y, z, w = Rotation.from_matrix(rotation).as_quat()
-    return 2.0 * float(np.arctan2(np.dot([x, y, z], axis), w))
+    d = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
+                  rotation[1, 0] - rotation[0, 1]])
+    return 2.0 * float(np.arctan2(d @ axis, 1.0 + np.trace(rotation)))
 
 
 class RelativeAngleRelease(Release):

@@ -42,7 +42,7 @@ from .reactions import constraint_wrench, split_among_joints
 from .results import BodyState, JointState, SpringState, StepResult
 from .springs import ACTIVE, DETACHED, INACTIVE, build_springs
 from .thrusters import build_thrusters
-from .world import build_world, cross, quaternion_wxyz, restore_state, save_state
+from .world import build_world, cross, quaternion_wxyz, restore_state, save_state, step_world
 
 #: A recorded step shorter than this fraction of internal_dt does not update the
 #: reactions: its finite-difference accelerations are dominated by DART's drift
@@ -100,26 +100,30 @@ class DynamicsSolver:
         t0 = self.time
         h = min(h, max(self._next_scheduled(t0) - t0, 0.0))
         start = save_state(self.world, self.bodies)
-        self._step(h, record=False)
+        before = self._step(h)
         if self._state_condition_flipped():
             def flipped(h_try: float) -> bool:
                 restore_state(self.world, self.bodies, start)
-                self._step(h_try, record=False)
+                self._step(h_try)
                 return self._state_condition_flipped()
             h = ev.earliest_flip(flipped, h, self.tolerance)
-        restore_state(self.world, self.bodies, start)
-        self._step(h, record=True)
+            restore_state(self.world, self.bodies, start)
+            before = self._step(h)
+        self._record_step(before, h)
 
-    def _step(self, h: float, record: bool) -> None:
+    def _step(self, h: float) -> dict:
+        """One DART step of length h under the weighted kick; the velocities before it."""
         before = self._velocities()
         self._apply_forces(h)
-        self.world.setTimeStep(h)
-        self.world.step()
-        if record:
-            self._h_prev, self._old_pushes = h, None
-            self._history = (self._history + [(self.time, self._velocities())])[-4:]
-            if h >= SHORT_STEP * self.internal_dt:
-                self._update_reactions(before, h)
+        step_world(self.world, self.bodies, h)
+        return before
+
+    def _record_step(self, before: dict, h: float) -> None:
+        """Keep a step that stands: velocity history, reactions, the kick bookkeeping."""
+        self._h_prev, self._old_pushes = h, None
+        self._history = (self._history + [(self.time, self._velocities())])[-4:]
+        if h >= SHORT_STEP * self.internal_dt:
+            self._update_reactions(before, h)
 
     def _pushes(self) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]:
         """(body, force_world, point_world, couple_world) of gravity, loads, springs, thrust."""
@@ -134,14 +138,17 @@ class DynamicsSolver:
         """The leapfrog-weighted kick: (h_prev F_old + h F_new) / (2 h) over this step."""
         self._applied = {}
         new = self._pushes()
-        old = new if self._old_pushes is None else self._old_pushes
-        for pushes, weight in ((new, 0.5), (old, 0.5 * self._h_prev / h)):
+        if self._old_pushes is None:  # no event: one force, weight (h_prev + h) / (2 h)
+            kicks = ((new, 0.5 * (1.0 + self._h_prev / h)),)
+        else:
+            kicks = ((new, 0.5), (self._old_pushes, 0.5 * self._h_prev / h))
+        for pushes, weight in kicks:
             for name, force, point, couple in pushes:
                 self._add(name, weight * force, point, weight * couple)
 
     def _add(self, name: str, force: np.ndarray, point_world: np.ndarray, couple: np.ndarray):
         body = self.bodies[name]
-        if body.fixed or not (np.any(force) or np.any(couple)):
+        if body.fixed:
             return
         body.node.addExtForce(force, point_world, False, False)
         body.node.addExtTorque(couple, False)

@@ -33,18 +33,32 @@ class Body:
     skeleton: dart.dynamics.Skeleton
     node: dart.dynamics.BodyNode
 
+    def invalidate(self) -> None:
+        """Forget the cached pose and twist; call after every DART step or state reset."""
+        self._cache = None
+
+    def _state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        # Reading DART costs microseconds a call and a step reads each body ~100 times.
+        if getattr(self, "_cache", None) is None:
+            pose = self.node.getWorldTransform()
+            self._cache = (np.asarray(pose.translation(), dtype=float),
+                           np.asarray(pose.rotation(), dtype=float),
+                           np.asarray(self.node.getLinearVelocity(), dtype=float),
+                           np.asarray(self.node.getAngularVelocity(), dtype=float))
+        return self._cache
+
     def position_world(self) -> np.ndarray:
-        return np.asarray(self.node.getWorldTransform().translation(), dtype=float)
+        return self._state()[0]
 
     def rotation_world(self) -> np.ndarray:
         """Rotation matrix taking body-frame vectors to world."""
-        return np.asarray(self.node.getWorldTransform().rotation(), dtype=float)
+        return self._state()[1]
 
     def velocity_world(self) -> np.ndarray:
-        return np.asarray(self.node.getLinearVelocity(), dtype=float)
+        return self._state()[2]
 
     def angular_velocity_world(self) -> np.ndarray:
-        return np.asarray(self.node.getAngularVelocity(), dtype=float)
+        return self._state()[3]
 
     def point_world(self, offset_body: np.ndarray) -> np.ndarray:
         """World position of a point fixed on the body (offset from the CM, body axes)."""
@@ -135,4 +149,13 @@ def restore_state(world: dart.simulation.World, bodies: dict[str, Body], state: 
     for name, q in state.positions.items():
         bodies[name].skeleton.setPositions(q)
         bodies[name].skeleton.setVelocities(state.velocities[name])
+        bodies[name].invalidate()
     world.setTime(state.t)
+
+
+def step_world(world: dart.simulation.World, bodies: dict[str, Body], h: float) -> None:
+    """One DART step of length h; the bodies' cached states are dropped."""
+    world.setTimeStep(h)
+    world.step()
+    for body in bodies.values():
+        body.invalidate()
