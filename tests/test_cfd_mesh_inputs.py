@@ -73,6 +73,18 @@ def test_unknown_preset_and_pose_are_refused():
         generate_mesh(scenario, "draft", poses={"stage2": ((0, 0, 0), (1, 0, 0, 0))})
 
 
+@pytest.mark.parametrize("position_world, match", [
+    ((12.5, 30.0, 0.0), "leaves the far-field box"),  # beyond the 22.7 m side face
+    ((12.5, 1.24, 0.0), "overlap by 0.01 m"),  # gap 0.05 m closed by 0.06 m
+])
+def test_impossible_poses_are_refused(position_world, match):
+    """Reference: geometry: the booster (radius 0.5) moved 30 m sideways is outside the
+    default box; moved 0.06 m toward the core it overlaps it by 0.06 - 0.05 = 0.01 m."""
+    scenario = load_standard()
+    with pytest.raises(MeshInputError, match=match):
+        generate_mesh(scenario, "draft", poses={"booster_right": (position_world, (1, 0, 0, 0))})
+
+
 def test_step_body_is_imported_and_cut_exactly(tmp_path):
     """Reference: a 1 m cube written as STEP (by gmsh's OCC), imported as a body: its
     faces are flat, so fluid = box - 1 m³ to round-off (1e-9 relative), and its wall

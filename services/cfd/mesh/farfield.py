@@ -104,7 +104,9 @@ def _default_lateral(length: float, downstream: float, mach: float) -> float:
 
 
 def _positive(table: dict, key: str, default: float) -> float:
-    value = table.get(key, default)
+    value = table.get(key)
+    if value is None:  # absent, or declared without a value by the scenario loader
+        value = default
     try:
         value = float(value)
     except (TypeError, ValueError):

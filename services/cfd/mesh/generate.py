@@ -69,6 +69,7 @@ def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = N
         box = _far_field(scenario, bodies, planes)
         meshed, mirror_of = bodies_in_domain(bodies, planes)
         _check_inside(meshed, box, planes)
+        _check_apart(bodies)
         solids = [body_solid(body) for body in meshed]
         occ_synchronize()
         _check_imported_symmetry(meshed, solids, planes)
@@ -123,6 +124,24 @@ def _check_inside(bodies: list[PlacedBody], box: FarField, planes) -> None:
             raise MeshInputError(f"body {body.name!r} at CM {body.position_world.tolist()} m "
                                  f"leaves the far-field box {box.lower.tolist()} .. "
                                  f"{box.upper.tolist()} m; enlarge cfd.farfield_*")
+
+
+def _check_apart(bodies: list[PlacedBody]) -> None:
+    """Bodies of revolution must not overlap: the fluid between them would vanish.
+
+    Samples of each surface (5 cm apart axially, 64 around, so that a missed overlap
+    is under 1 mm deep) are tested against the other bodies' exact signed distance.
+    """
+    revolution = [b for b in bodies if b.revolution is not None]
+    for body in revolution:
+        samples = body.to_world(body.revolution.surface_samples(400, 64))
+        for other in revolution:
+            if other is body:
+                continue
+            depth = other.revolution.signed_distance(other.to_body(samples)).min()
+            if depth < 0.0:
+                raise MeshInputError(f"bodies {body.name!r} and {other.name!r} overlap by "
+                                     f"{-depth:.3g} m at the given poses: no fluid between")
 
 
 def _check_imported_symmetry(bodies, solids, planes) -> None:
