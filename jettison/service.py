@@ -5,7 +5,6 @@ from __future__ import annotations
 import importlib
 import logging
 import signal
-import sys
 from pathlib import Path
 
 from jettison.interface.participant import Participant, run_participant
