@@ -207,7 +207,8 @@ class ParticipantRunner:
         deadline = time.monotonic() + self.join_timeout_s
         selector = topics.key(self.run_id, topics.JOIN)
         while time.monotonic() < deadline:
-            replies = self.session.get(selector, payload=self.name.encode(), timeout=2.0)
+            request = messages.encode({"name": self.name, "observer": self.participant.observer})
+            replies = self.session.get(selector, payload=request, timeout=2.0)
             for reply in replies:
                 if reply.ok is not None:
                     return messages.decode(reply.ok.payload.to_bytes())

@@ -131,6 +131,10 @@ class Launcher:
         (self.run_dir / "logs").mkdir(parents=True, exist_ok=True)
         (self.run_dir / "scenario.json").write_text(json.dumps(self.scenario, indent=2))
         endpoint = f"tcp/127.0.0.1:{transport.free_tcp_port()}"
+        self.endpoint = endpoint
+        # Anyone may attach an observer to the live run with these two values.
+        (self.run_dir / "bus.json").write_text(json.dumps({"run_id": self.run_id,
+                                                           "connect": endpoint}))
         started = time.monotonic()
         with transport.open_session(connect=[endpoint]) as session:
             sub = session.declare_subscriber(topics.key(self.run_id, topics.STATUS), self._on_status)

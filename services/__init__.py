@@ -9,4 +9,5 @@ BUILTIN = {
     "dynamics": "jettison.services.dynamics.participant:DynamicsParticipant",
     "cfd": "jettison.services.cfd.participant:CfdParticipant",
     "closed_form_point_mass": "jettison.services.pointmass.participant:ClosedFormPointMass",
+    "clearance_monitor": "jettison.services.clearance_monitor.monitor:ClearanceMonitor",
 }

@@ -139,7 +139,12 @@ CFD = Table({
     "symmetry": Key("strs", []),
 }, optional=True)
 
-SECTIONS = {"dynamics": DYNAMICS, "cfd": CFD}
+SAFETY = Table({
+    "min_clearance": Key("float", 0.0, (non_negative,),
+                         "m, a clearance below this is unsafe: monitors warn"),
+})
+
+SECTIONS = {"dynamics": DYNAMICS, "cfd": CFD, "safety": SAFETY}
 
 
 def scenario_spec(sections: dict[str, Table] = SECTIONS) -> Table:

@@ -189,13 +189,17 @@ class Coordinator:
                 return
 
     def _answer_joins(self) -> None:
+        """Participants named by the run join before step 0; an observer that nobody
+        expects (a monitor) may join at any time and is neither awaited nor watched."""
         while (query := self.joins.try_recv()) is not None:
-            name = query.payload.to_string() if query.payload is not None else ""
-            if name not in self.roster.expected:
+            request = messages.decode(query.payload.to_bytes()) if query.payload else {}
+            name, observer = request.get("name", ""), bool(request.get("observer", False))
+            if name in self.roster.expected:
+                self.roster.joined.add(name)
+            elif not observer:
                 query.reply_err(f"{name!r} is not a participant of this run; expected "
-                                f"{sorted(self.roster.expected)}")
+                                f"{sorted(self.roster.expected)} (observers may join any time)")
                 continue
-            self.roster.joined.add(name)
             part = self.scenario["participants"].get(name, {})
             welcome = messages.make(
                 "jettison.Welcome", scenario=self.scenario, t_start=self.times.t_start,
@@ -217,12 +221,13 @@ class Coordinator:
         _, name, what = suffix.split("/", 2)
         message = messages.decode(b)
         if what == "ready":
-            self.roster.ready[name] = message
+            if name in self.roster.expected:
+                self.roster.ready[name] = message
         elif what == "done":
             self.done[name] = message["step"]
             self.ledger.record(message["published"], message["step"])
             self.ledger.counts[suffix] = self.ledger.counts.get(suffix, 0) + 1
         elif what == "leave":
             self.left.add(name)
-            if message["reason"] != "completed":
+            if message["reason"] != "completed" and name in self.roster.expected:
                 raise RunFailure(f"participant {name!r} left: {message['reason']}")
