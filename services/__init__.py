@@ -9,5 +9,6 @@ BUILTIN = {
     "dynamics": "jettison.services.dynamics.participant:DynamicsParticipant",
     "cfd": "jettison.services.cfd.participant:CfdParticipant",
     "closed_form_point_mass": "jettison.services.pointmass.participant:ClosedFormPointMass",
+    "aero_table": "jettison.services.aero_table.provider:AeroTableProvider",
     "clearance_monitor": "jettison.services.clearance_monitor.monitor:ClearanceMonitor",
 }

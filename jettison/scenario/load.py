@@ -41,6 +41,7 @@ def load_scenario(path: str | Path) -> dict:
                             err.problem) from None
     checks.cross_check(scenario, lambda key: origin_of(key, origins, str(path)))
     checks.resolve_springs(scenario)
+    scenario["participants"] = {n: p for n, p in scenario["participants"].items() if p["enabled"]}
     scenario["meta"] = {"files": files}
     return scenario
 

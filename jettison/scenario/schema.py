@@ -49,6 +49,7 @@ PARTICIPANT = Table({
     "stage": Key("int", 0, (non_negative,)),
     "provides_aero": Key("bool", False),
     "launch": Key("bool", True, doc="false: started by hand, the coordinator waits for it"),
+    "enabled": Key("bool", True, doc="false: left out of the run (a variant can drop one)"),
     "options": Key("table", {}, doc="passed to the participant as it is"),
 })
 

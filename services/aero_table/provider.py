@@ -1,0 +1,68 @@
+"""Loads from an aerodynamic table, as a lockstep participant (in place of the CFD).
+
+It uses nothing but `jettison.interface` (and numpy/scipy): it reads the bodies'
+states, places each tabulated body in the table by its pose relative to the
+reference body, and publishes its interpolated force and moment on loads/<body>.
+Options: `table` (the file, relative to the scenario file that names it).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from jettison.interface import frames, messages, topics
+from jettison.interface.participant import Inputs, Participant, ParticipantError, RunContext
+
+from .table import AeroTable, pose_coordinates
+
+
+def table_path(run: RunContext) -> Path:
+    name = run.options.get("table")
+    if not name:
+        raise ParticipantError("aero_table needs options.table = the table file")
+    path = Path(name)
+    if not path.is_absolute():
+        base = Path(run.scenario.get("meta", {}).get("files", ["."])[-1]).parent
+        path = base / path
+    if not path.is_file():
+        raise ParticipantError(f"aero table {path} does not exist: build it with "
+                               "`jettison aero-table build`")
+    return path
+
+
+class AeroTableProvider(Participant):
+    reads = ("state/*",)
+    writes = ("loads/*", "events/aero_table")
+    software = "jettison aero table"
+
+    def setup(self, run: RunContext) -> None:
+        self.table = AeroTable.load(table_path(run))
+        self.reference = run.scenario["run"]["reference_body"]
+        bodies = run.scenario["bodies"]
+        ref_cm = np.asarray(bodies[self.reference]["cm_world"], float)
+        self.initial = {b: np.asarray(bodies[b]["cm_world"], float) - ref_cm for b in self.table.bodies}
+        self.outside: set[str] = set()
+
+    def step(self, t: float, dt: float, inputs: Inputs) -> dict:
+        ref = inputs[topics.state(self.reference)]
+        rotation = frames.quat_to_matrix(ref["orientation_wxyz"])
+        out: dict = {}
+        events = []
+        for body in self.table.bodies:
+            rel = frames.relative_motion(ref, inputs[topics.state(body)])
+            point = pose_coordinates(rel["position"], rel["yaw_deg"], self.initial[body],
+                                     self.table.mirror[body])
+            force, moment, outside = self.table.loads(body, point)
+            out[topics.loads(body)] = messages.make(
+                "jettison.BodyLoads", body=body, force_world=rotation @ force,
+                moment_world=rotation @ moment)
+            if outside and body not in self.outside:
+                self.outside.add(body)
+                events.append(messages.make(
+                    "jettison.Event", kind="aero_table_clamped", name=body, event_t=t + dt,
+                    bodies=[body], detail={k: float(v) for k, v in point.items()}))
+        if events:
+            out[topics.events("aero_table")] = events
+        return out

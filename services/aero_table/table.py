@@ -1,0 +1,86 @@
+"""An aerodynamic table: each body's force and moment over its pose relative to the core.
+
+Axes (in this order, any subset of the optional ones):
+  dx_m     CM displacement from its t = 0 position along the core's x, m
+  dy_m     CM displacement along the core's y, m, mirrored (times -1) for a body that
+           starts at y < 0, so that mirror-image boosters share one convention
+  yaw_deg  yaw relative to the core, degrees, mirrored likewise
+Loads are stored per body as that body's own force (N) and moment about its CM (N m)
+in the core frame, computed by the CFD at every grid point, both boosters placed as
+mirror images. Interpolation is multilinear; a pose outside the grid is clamped to
+its edge and reported (never silently extrapolated).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import RegularGridInterpolator
+
+AXES = ("dx_m", "dy_m", "yaw_deg")
+
+
+@dataclass
+class AeroTable:
+    axes: dict[str, np.ndarray]  # name -> increasing grid values
+    force: dict[str, np.ndarray]  # body -> (*shape, 3) N, core frame
+    moment: dict[str, np.ndarray]  # body -> (*shape, 3) N m about the CM, core frame
+    mirror: dict[str, float]  # body -> +1 or -1 (a body starting at y < 0)
+    provenance: dict
+
+    def __post_init__(self):
+        grid = tuple(self.axes.values())
+        for name, values in self.axes.items():
+            if values.ndim != 1 or len(values) < 2 or np.any(np.diff(values) <= 0):
+                raise ValueError(f"table axis {name}: needs >= 2 increasing values, got {values}")
+        shape = tuple(len(v) for v in grid)
+        self._interp = {}
+        for body in self.force:
+            data = np.concatenate([self.force[body], self.moment[body]], axis=-1)
+            if data.shape != (*shape, 6):
+                raise ValueError(f"table body {body}: loads of shape {data.shape}, grid {shape}")
+            self._interp[body] = RegularGridInterpolator(grid, data, method="linear")
+
+    @property
+    def bodies(self) -> list[str]:
+        return list(self.force)
+
+    def clamp(self, point: dict[str, float]) -> tuple[np.ndarray, bool]:
+        """The grid coordinates of a pose, clamped to the grid; True when it was outside."""
+        x = np.array([point[name] for name in self.axes])
+        lo = np.array([v[0] for v in self.axes.values()])
+        hi = np.array([v[-1] for v in self.axes.values()])
+        clamped = np.clip(x, lo, hi)
+        return clamped, bool(np.any(clamped != x))
+
+    def loads(self, body: str, point: dict[str, float]) -> tuple[np.ndarray, np.ndarray, bool]:
+        """(force, moment, outside) of `body` at a pose given by axis values."""
+        x, outside = self.clamp(point)
+        value = self._interp[body](x[None, :])[0]
+        return value[:3], value[3:], outside
+
+    def save(self, path: str | Path) -> None:
+        arrays = {f"axis:{k}": v for k, v in self.axes.items()}
+        arrays |= {f"force:{b}": v for b, v in self.force.items()}
+        arrays |= {f"moment:{b}": v for b, v in self.moment.items()}
+        meta = {"provenance": self.provenance, "mirror": self.mirror, "axes": list(self.axes)}
+        np.savez_compressed(path, meta=np.array(json.dumps(meta)), **arrays)
+
+    @classmethod
+    def load(cls, path: str | Path) -> AeroTable:
+        with np.load(path, allow_pickle=False) as f:
+            meta = json.loads(str(f["meta"]))
+            axes = {k: f[f"axis:{k}"] for k in meta["axes"]}
+            bodies = [k.split(":", 1)[1] for k in f.files if k.startswith("force:")]
+            return cls(axes, {b: f[f"force:{b}"] for b in bodies},
+                       {b: f[f"moment:{b}"] for b in bodies}, meta["mirror"], meta["provenance"])
+
+
+def pose_coordinates(rel_position: np.ndarray, yaw_deg: float, initial_position: np.ndarray,
+                     mirror: float) -> dict[str, float]:
+    """Table coordinates of a body from its position relative to the core (core frame)."""
+    d = rel_position - initial_position
+    return {"dx_m": float(d[0]), "dy_m": float(mirror * d[1]), "yaw_deg": float(mirror * yaw_deg)}

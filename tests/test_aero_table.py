@@ -1,0 +1,97 @@
+"""The aerodynamic-table provider: interpolation exactness, file round trip, in a run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jettison.launcher import Launcher
+from jettison.services.aero_table.table import AeroTable
+
+CONFIG = Path(__file__).parents[1] / "config"
+AXES = {"dx_m": np.linspace(-1.0, 3.0, 5), "dy_m": np.array([0.0, 0.5, 1.5, 3.0]),
+        "yaw_deg": np.linspace(-2.0, 12.0, 8)}
+
+
+def tabulate(f) -> np.ndarray:
+    grid = np.meshgrid(*AXES.values(), indexing="ij")
+    return np.stack([f(*grid) * (k + 1) for k in range(3)], axis=-1)
+
+
+def table_of(f, g) -> AeroTable:
+    return AeroTable(dict(AXES), {"b": tabulate(f)}, {"b": tabulate(g)}, {"b": 1.0},
+                     {"source": "test"})
+
+
+def trilinear(x, y, z):
+    return 3.0 + 2.0 * x - y + 0.5 * z + 0.7 * x * y - 0.2 * y * z + 0.05 * x * y * z
+
+
+def test_multilinear_data_is_reproduced_everywhere():
+    """A trilinear function is in the interpolant's space: exact off the grid too."""
+    table = table_of(trilinear, lambda x, y, z: -trilinear(x, y, z))
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        p = {k: rng.uniform(v[0], v[-1]) for k, v in AXES.items()}
+        force, moment, outside = table.loads("b", p)
+        expected = trilinear(*p.values()) * np.array([1.0, 2.0, 3.0])
+        np.testing.assert_allclose(force, expected, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(moment, -expected, rtol=1e-12, atol=1e-12)
+        assert not outside
+
+
+def test_smooth_data_between_nodes_within_the_interpolation_bound():
+    """Multilinear error <= sum_i h_i² max|∂²f/∂x_i²| / 8 (per-axis linear bound)."""
+    f = lambda x, y, z: np.sin(x) * np.cos(0.5 * y) + 0.01 * z**2  # noqa: E731
+    table = table_of(f, f)
+    h = {k: np.max(np.diff(v)) for k, v in AXES.items()}
+    bound = (h["dx_m"] ** 2 * 1.0 + h["dy_m"] ** 2 * 0.25 + h["yaw_deg"] ** 2 * 0.02) / 8
+    rng = np.random.default_rng(5)
+    worst = 0.0
+    for _ in range(300):
+        p = {k: rng.uniform(v[0], v[-1]) for k, v in AXES.items()}
+        worst = max(worst, abs(table.loads("b", p)[0][0] - f(*p.values())))
+    assert worst <= bound
+
+
+def test_file_round_trip_and_clamping(tmp_path):
+    table = table_of(trilinear, trilinear)
+    table.save(tmp_path / "t.npz")
+    back = AeroTable.load(tmp_path / "t.npz")
+    assert back.provenance == {"source": "test"} and back.mirror == {"b": 1.0}
+    for node in [(0, 0, 0), (4, 3, 7), (2, 1, 5)]:
+        p = {k: AXES[k][i] for k, i in zip(AXES, node, strict=True)}
+        np.testing.assert_array_equal(back.loads("b", p)[0], table.force["b"][node])
+    force, _, outside = back.loads("b", {"dx_m": 10.0, "dy_m": 1.0, "yaw_deg": 0.0})
+    assert outside
+    np.testing.assert_allclose(force, back.loads("b", {"dx_m": 3.0, "dy_m": 1.0, "yaw_deg": 0.0})[0])
+
+
+@pytest.mark.slow
+def test_outward_table_loads_push_the_boosters_further(tmp_path):
+    """A table whose side force pushes each booster away from the core (+y on the right,
+    -y on the left: 2 kN) must leave them further out than the no-air run."""
+    push = 2000.0
+    right = AeroTable(dict(AXES), {"booster_right": tabulate(lambda x, y, z: 0 * x + 1.0) *
+                                   np.array([0.0, push, 0.0])},
+                      {"booster_right": tabulate(lambda x, y, z: 0 * x)}, {"booster_right": 1.0}, {})
+    left = {"booster_left": right.force["booster_right"] * np.array([1.0, -1.0, 1.0])}
+    table = AeroTable(dict(AXES), {**right.force, **left},
+                      {**right.moment, "booster_left": right.moment["booster_right"]},
+                      {"booster_right": 1.0, "booster_left": -1.0}, {"source": "test"})
+    table.save(tmp_path / "push.npz")
+    scenario = tmp_path / "push.toml"
+    scenario.write_text(
+        f"extends = '{CONFIG / 'standard.toml'}'\n[run]\nname = 'push'\nt_end = 0.4\n"
+        "[participants.cfd]\nenabled = false\n"
+        "[participants.aero]\nservice = 'aero_table'\nstage = 1\nprovides_aero = true\n"
+        "options = { table = 'push.npz' }\n")
+    with_air = Launcher(scenario, tmp_path / "air", show_progress=False).run()
+    no_air = Launcher(scenario, tmp_path / "noair", no_aero=True, show_progress=False).run()
+    assert with_air.status == "completed", with_air.error
+    for side, sign in (("booster_right", 1.0), ("booster_left", -1.0)):
+        dy_air = with_air.summary["bodies"][side]["position"][1]
+        dy_none = no_air.summary["bodies"][side]["position"][1]
+        assert sign * (dy_air - dy_none) > 0
