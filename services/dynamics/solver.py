@@ -71,7 +71,7 @@ class DynamicsSolver:
         self._pairs = _clearance_pairs(scenario, self.joints)
         self._min_clearance: dict[str, dict] = {}
         self._in_contact = {key: False for key in self._pairs}
-        self._pending: list[dict] = []
+        self._clearance_now: dict[str, float] = {}
         self._update_clearance([])
 
     @property
@@ -87,18 +87,22 @@ class DynamicsSolver:
         if self._old_pushes is None:
             self._old_pushes = self._pushes()  # with the previous step's loads
         self._loads = _checked_loads(loads or {}, self.bodies)
-        found, self._pending = self._pending, []
+        found: list[dict] = []
         self._fire_due(found)
         t_end = t + dt
         while t_end - self.time > 1e-12 * max(1.0, abs(t_end)):
             self._internal_step(min(self.internal_dt, t_end - self.time))
+            if abs(t_end - self.time) <= 1e-12 * max(1.0, abs(t_end)):
+                self.world.setTime(t_end)  # no drift of the clock over many steps
             self._fire_due(found)
         self._update_clearance(found)
         return self._result(found)
 
     def _internal_step(self, h: float) -> None:
         t0 = self.time
-        h = min(h, max(self._next_scheduled(t0) - t0, 0.0))
+        t_scheduled = self._next_scheduled(t0)
+        cut = t_scheduled - t0 <= h
+        h = min(h, max(t_scheduled - t0, 0.0))
         start = save_state(self.world, self.bodies)
         before = self._step(h)
         if self._state_condition_flipped():
@@ -109,6 +113,9 @@ class DynamicsSolver:
             h = ev.earliest_flip(flipped, h, self.tolerance)
             restore_state(self.world, self.bodies, start)
             before = self._step(h)
+            cut = False
+        if cut:  # land on the scheduled time itself, not t0 + (t_s - t0) in floating point
+            self.world.setTime(t_scheduled)
         self._record_step(before, h)
 
     def _step(self, h: float) -> dict:
@@ -121,7 +128,8 @@ class DynamicsSolver:
     def _record_step(self, before: dict, h: float) -> None:
         """Keep a step that stands: velocity history, reactions, the kick bookkeeping."""
         self._h_prev, self._old_pushes = h, None
-        self._history = (self._history + [(self.time, self._velocities())])[-4:]
+        # A stored velocity is the leapfrog one, at the middle of the step that made it.
+        self._history = (self._history + [(self.time - 0.5 * h, self._velocities())])[-4:]
         if h >= SHORT_STEP * self.internal_dt:
             self._update_reactions(before, h)
 
@@ -249,7 +257,6 @@ class DynamicsSolver:
             a, b = self.bodies[name_a], self.bodies[name_b]
             value = pair((a.position_world(), a.rotation_world()),
                          (b.position_world(), b.rotation_world()))
-            self._clearance_now = getattr(self, "_clearance_now", {})
             self._clearance_now[key] = value
             best = self._min_clearance.get(key)
             if best is None or value < best["value"]:
@@ -261,10 +268,12 @@ class DynamicsSolver:
             self._in_contact[key] = value <= 0.0 and separating
 
     def _accelerations(self) -> dict:
-        """Finite differences over the last recorded step at least half internal_dt long."""
+        """Finite differences of the mid-step velocities, over at least internal_dt / 2."""
         t1, v1 = self._history[-1]
-        for t0, v0 in reversed(self._history[:-1]):
-            if t1 - t0 >= 0.5 * self.internal_dt or (t0, v0) == self._history[0]:
+        t0, v0 = self._history[0]
+        for t_k, v_k in reversed(self._history[:-1]):
+            if t1 - t_k >= 0.5 * self.internal_dt:
+                t0, v0 = t_k, v_k
                 break
         if t1 <= t0:
             return {n: (np.zeros(3), np.zeros(3)) for n in self.bodies}
@@ -278,8 +287,9 @@ class DynamicsSolver:
             rotation, omega = b.rotation_world(), b.angular_velocity_world()
             acc, alpha = accelerations[name]
             # Stored velocities are at t - h_prev/2 (leapfrog): half a kick to t.
-            velocity = b.velocity_world() + 0.5 * self._h_prev * acc
-            omega = omega + 0.5 * self._h_prev * alpha
+            lag = self.time - self._history[-1][0]
+            velocity = b.velocity_world() + lag * acc
+            omega = omega + lag * alpha
             bodies[name] = BodyState(b.position_world(), quaternion_wxyz(rotation),
                                      velocity, omega, rotation.T @ omega, acc, alpha)
         springs = {n: SpringState(**s.report(self.bodies)) for n, s in self.springs.items()}
@@ -323,3 +333,57 @@ def _checked_loads(loads: dict, bodies: dict) -> dict:
             raise ValueError(f"loads[{name!r}]: no such body; bodies: {list(bodies)}")
         checked[name] = (np.asarray(force, float).reshape(3), np.asarray(moment, float).reshape(3))
     return checked
+
+
+def run_to_end(solver: DynamicsSolver, scenario: dict,
+               loads: dict | None = None) -> tuple[StepResult, list[dict]]:
+    """Advance in coupling steps from t_start to t_end; the last result and every event."""
+    run = scenario["run"]
+    t, t_end, dt = run["t_start"], run["t_end"], run["coupling_dt"]
+    events, result = [], None
+    while t_end - t > 1e-12 * max(1.0, t_end):
+        step = min(dt, t_end - t)
+        result = solver.advance(t, step, loads or {})
+        events += result.events
+        t = result.t
+    return result, events
+
+
+def _report(scenario: dict, result: StepResult, events: list[dict]) -> str:
+    """Events and, per free body, its motion relative to the reference body at t_end."""
+    from .world import rotation_from_wxyz
+    lines = [f"{e['t']:.7f} s  {e['kind']:<18} {e['name']:<24} {e['bodies']}" for e in events]
+    reference = scenario["run"]["reference_body"]
+    ref = result.bodies[reference] if reference else None
+    lines.append(f"at t = {result.t:.4f} s, relative to {reference or 'world'}"
+                 " (reference frame, its CM):")
+    for name, b in result.bodies.items():
+        if scenario["bodies"][name]["fixed"]:
+            continue
+        rot = rotation_from_wxyz(ref.orientation_wxyz) if ref else np.eye(3)
+        dx = rot.T @ (b.position_world - (ref.position_world if ref else 0.0))
+        dv = rot.T @ (b.velocity_world - (ref.velocity_world if ref else 0.0))
+        lines.append(f"  {name:<16} dX {dx[0]:+.6f} m  dY {dx[1]:+.6f} m  dVx {dv[0]:+.6f} m/s"
+                     f"  dVy {dv[1]:+.6f} m/s  yaw rate r {b.angular_velocity_body[2]:+.6f} rad/s")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    import sys
+
+    from jettison.scenario import load_scenario
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 1:
+        print("usage: python -m jettison.services.dynamics.solver SCENARIO.toml")
+        return 2
+    scenario = load_scenario(args[0])
+    solver = DynamicsSolver(scenario)
+    result, events = run_to_end(solver, scenario)
+    print(_report(scenario, result, events))
+    for key, v in solver.summary_extra()["min_clearance"].items():
+        print(f"  min clearance {key}: {v['value']:.5f} m at t = {v['t']:.4f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
