@@ -15,6 +15,7 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
+
 from jettison.services.cfd.mesh.generate import PRESETS, generate_mesh
 
 STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"

@@ -8,12 +8,14 @@ from pathlib import Path
 import gmsh
 import numpy as np
 import pytest
+
 from jettison.services.cfd.mesh.bodies import placed_bodies
-from jettison.services.cfd.mesh.checks import area_vectors
+from jettison.services.cfd.mesh.checks import area_vectors, enclosed_volume
 from jettison.services.cfd.mesh.errors import MeshInputError
 from jettison.services.cfd.mesh.farfield import far_field_box, reference_bounds
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_volumes
+from jettison.services.cfd.mesh.stl import read_stl
 
 STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
 
@@ -52,7 +54,7 @@ def test_far_field_keys_override_the_defaults():
     (lambda s: s["cfd"].update(farfield_lateral=-1.0), "cfd.farfield_lateral"),
     (lambda s: s["cfd"].update(symmetry=["x"]), "cfd.symmetry"),
     (lambda s: s["bodies"]["core"]["shape"].update(kind="stl", file=__file__),
-     "bodies.core.shape.kind = 'stl'"),
+     "not a readable STL"),
     (lambda s: s["bodies"]["core"]["shape"].update(kind="blob"), "bodies.core.shape.kind"),
     (lambda s: s["flow"].update(direction_world=[0.0, 1.0, 0.0]), "flow.direction_world"),
 ])
@@ -113,3 +115,81 @@ def test_step_body_is_imported_and_cut_exactly(tmp_path):
     wall = mesh.boundary_faces[mesh.boundary_patch == mesh.patch_index("cube")]
     assert np.allclose(area_vectors(mesh.nodes, wall).sum(axis=0), 0.0, atol=1e-12)
     assert np.linalg.norm(area_vectors(mesh.nodes, wall), axis=1).sum() == pytest.approx(6.0)
+
+
+def icosahedron_sphere(subdivisions: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unit-sphere polyhedron: an icosahedron with each triangle split in 4, n times."""
+    t = (1.0 + 5.0**0.5) / 2.0
+    vertices = [np.array(p) / np.linalg.norm(p) for p in
+                [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t),
+                 (0, -1, -t), (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]]
+    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
+             (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
+             (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    for _ in range(subdivisions):
+        middle: dict = {}
+        faces = [f for a, b, c in faces for f in _split(a, b, c, vertices, middle)]
+    return np.array(vertices), np.array(faces)
+
+
+def _split(a, b, c, vertices: list, middle: dict) -> list[tuple]:
+    """Four triangles from one, the new vertices on the unit sphere (shared by key)."""
+    def midpoint(i, j):
+        key = (min(i, j), max(i, j))
+        if key not in middle:
+            m = vertices[i] + vertices[j]
+            vertices.append(m / np.linalg.norm(m))
+            middle[key] = len(vertices) - 1
+        return middle[key]
+
+    ab, bc, ca = midpoint(a, b), midpoint(b, c), midpoint(c, a)
+    return [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
+
+
+def write_binary_stl(path: Path, corners: np.ndarray) -> None:
+    record = np.zeros(len(corners), dtype=[("n", "<f4", 3), ("c", "<f4", (3, 3)), ("a", "<u2")])
+    record["c"] = corners
+    path.write_bytes(b"\0" * 80 + np.uint32(len(corners)).tobytes() + record.tobytes())
+
+
+def write_ascii_stl(path: Path, corners: np.ndarray) -> None:
+    facets = "".join("facet normal 0 0 0\nouter loop\n"
+                     + "".join(f"vertex {float(x)!r} {float(y)!r} {float(z)!r}\n" for x, y, z in tri)
+                     + "endloop\nendfacet\n" for tri in corners)
+    path.write_text(f"solid ball\n{facets}endsolid ball\n")
+
+
+def test_stl_ascii_and_binary_read_alike(tmp_path):
+    """Reference: the same triangles written both ways (float32 values) give the same
+    merged surface: 42 vertices and 80 triangles for a once-subdivided icosahedron."""
+    vertices, faces = icosahedron_sphere(1)
+    corners = vertices[faces].astype(np.float32).astype(float)
+    write_binary_stl(tmp_path / "b.stl", corners)
+    write_ascii_stl(tmp_path / "a.stl", corners)
+    vb, tb = read_stl(tmp_path / "b.stl")
+    va, ta = read_stl(tmp_path / "a.stl")
+    assert (len(vb), len(tb)) == (42, 80)
+    assert np.array_equal(va[ta], vb[tb])
+
+
+def test_stl_body_is_cut_exactly(tmp_path):
+    """Reference: the fluid around an STL polyhedron (80-triangle sphere, radius 0.5 m)
+    is box - polyhedron volume, the latter by the divergence theorem on the STL's own
+    triangles (float32 coordinates, as stored). The OCC solid is bounded by exactly those
+    planar triangles, so the two agree to round-off (1e-9 relative)."""
+    vertices, faces = icosahedron_sphere(1)
+    corners = (0.5 * vertices[faces] + [5.0, 0.0, 0.0]).astype(np.float32).astype(float)
+    write_binary_stl(tmp_path / "ball.stl", corners)
+    scenario = {
+        "flow": {"mach": 1.6},
+        "bodies": {"ball": {"cm_world": [5.0, 0.0, 0.0],
+                            "shape": {"kind": "stl", "file": str(tmp_path / "ball.stl")}}},
+        "cfd": {"farfield_upstream": 1.0, "farfield_downstream": 1.5, "farfield_lateral": 1.0},
+    }
+    mesh = generate_mesh(scenario, "draft")
+    lower, upper = (np.array(mesh.info["farfield"][k]) for k in ("lower_m", "upper_m"))
+    polyhedron = enclosed_volume(np.vstack(corners), np.arange(3 * len(corners)).reshape(-1, 3))
+    volume = tet_volumes(mesh.nodes, mesh.tets)
+    assert np.all(volume > 0.0)
+    assert volume.sum() == pytest.approx(np.prod(upper - lower) - polyhedron, rel=1e-9)
+    assert [p.name for p in mesh.patches] == ["ball", "farfield"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from jettison.services.cfd.mesh.quality import quality_summary, tet_mean_ratio, tet_volumes
 from jettison.services.cfd.mesh.topology import orient_tets
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from jettison.interface.shapes import revolution_from_scenario
 from jettison.services.cfd.mesh.checks import enclosed_volume, faceting_volume_bound
 from jettison.services.cfd.mesh.generate import generate_mesh

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
 from jettison.interface.shapes import RevolutionShape, revolution_from_scenario
 
 from .errors import MeshInputError

@@ -56,6 +56,7 @@ PRESETS = {
     "fine": {"h_wall": 0.06, "h_gap": 0.02, "gap_factor": 0.4, "growth": 0.11, "h_far": 1.6},
 }
 GEOMETRY_TOLERANCE = 1e-6  # m, for recognising box faces and wall surfaces
+DISTANCE_SAMPLES = 2e5  # sampling points of the Distance field of imported bodies
 WALL_MATCH_TOLERANCE = 1e-4  # m, median |signed distance| of a wall's nodes to its body
 
 
@@ -75,7 +76,7 @@ def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = N
         _check_imported_symmetry(meshed, solids, planes)
         fluid = fluid_volume(box, solids)
         kinds = boundary_surface_kinds(fluid, box, planes, GEOMETRY_TOLERANCE)
-        _mesh_volume(meshed, sizes)
+        _mesh_volume(meshed, sizes, [tag for tag, kind in kinds.items() if kind == "wall"])
         surfaces = sorted(kinds)
         nodes, tets, faces, owner = mesh_arrays(fluid, surfaces)
     surface_patch, patches = _patches(nodes, faces, owner, surfaces, kinds, meshed, planes)
@@ -158,7 +159,7 @@ def _check_imported_symmetry(bodies, solids, planes) -> None:
                                     f"{bounds[:, axis].tolist()} m)")
 
 
-def _mesh_volume(bodies: list[PlacedBody], sizes: dict) -> None:
+def _mesh_volume(bodies: list[PlacedBody], sizes: dict, walls: list[int]) -> None:
     """Size field and options, then 2D and 3D meshing."""
     option = gmsh.option.setNumber
     option("Mesh.MeshSizeFromPoints", 0)
@@ -170,20 +171,25 @@ def _mesh_volume(bodies: list[PlacedBody], sizes: dict) -> None:
     option("Mesh.Algorithm3D", 1)  # Delaunay volume
     option("Mesh.Optimize", 1)
     gmsh.model.mesh.setSizeCallback(make_size_callback(bodies, sizes))
-    _imported_size_field(bodies, sizes)
+    _imported_size_field(bodies, sizes, walls)
     gmsh.model.mesh.generate(3)
 
 
-def _imported_size_field(bodies: list[PlacedBody], sizes: dict) -> None:
-    """Imported bodies: a sampled distance from their surfaces, wall growth only."""
-    imported = [b for b in bodies if b.revolution is None]
-    if not imported:
+def _imported_size_field(bodies: list[PlacedBody], sizes: dict, walls: list[int]) -> None:
+    """Imported bodies: a sampled distance from the walls, wall growth only (no gap term).
+
+    All walls are listed (which belong to imported bodies is known only after
+    meshing); on revolution walls the ramp equals the analytic one, so it is harmless.
+    """
+    if all(b.revolution is not None for b in bodies):
         return
-    walls = [tag for _, tag in gmsh.model.getEntities(2)]  # filtered by the Threshold's reach
     field = gmsh.model.mesh.field
     distance = field.add("Distance")
     field.setNumbers(distance, "SurfacesList", walls)
-    field.setNumber(distance, "Sampling", 100)
+    # Sampling is per surface and per parametric direction: keep the total near 2e5
+    # points (an STL body has one surface per triangle).
+    sampling = int(np.clip(np.sqrt(DISTANCE_SAMPLES / max(1, len(walls))), 4, 100))
+    field.setNumber(distance, "Sampling", sampling)
     threshold = field.add("Threshold")
     field.setNumber(threshold, "InField", distance)
     field.setNumber(threshold, "SizeMin", sizes["h_wall"])

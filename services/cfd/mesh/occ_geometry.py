@@ -4,10 +4,11 @@ A body of revolution is the revolution through 2 pi of its closed meridian polyg
 (nose -> profile -> base rim -> axis), so its faces are exactly the cones and
 cylinders of the piecewise-linear profile, with a flat base. It is built in the body
 frame and moved rigidly (x_world = p + R x_body, rotation about the CM) before the
-boolean cut. Imported bodies: STEP through OCC `importShapes`, coordinates in world
-at t = 0 times `shape.scale`. STL is not supported yet (an STL is a triangle soup,
-not an OCC solid: it would need `classifySurfaces`/`createGeometry` and a discrete
-boolean); it is refused with a clear error.
+boolean cut. Imported bodies, coordinates in world at t = 0 times `shape.scale`:
+STEP through OCC `importShapes`; STL (read by `stl.py`) rebuilt as an OCC solid with
+one planar face per triangle sharing points and edges, so it stays exactly the
+STL's polyhedron. That costs OCC work per triangle: fine for a few thousand
+triangles, slow beyond ~20k (decimate such a file first, or convert it to STEP).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 from .bodies import PlacedBody
 from .errors import MeshInputError
 from .farfield import SYMMETRY_AXES, FarField
+from .stl import read_stl
 
 occ = gmsh.model.occ
 
@@ -99,10 +101,10 @@ def _revolution_solid(body: PlacedBody) -> int:
 
 def _imported_solid(body: PlacedBody) -> int:
     if body.kind == "stl":
-        raise MeshInputError(f"bodies.{body.name}.shape.kind = 'stl' is not supported yet "
-                             "(TODO: discrete geometry); convert the file to STEP")
-    made = occ.importShapes(str(body.file), highestDimOnly=True)
-    volumes = [(dim, tag) for dim, tag in made if dim == 3]
+        volumes = [(3, _stl_solid(body))]
+    else:
+        made = occ.importShapes(str(body.file), highestDimOnly=True)
+        volumes = [(dim, tag) for dim, tag in made if dim == 3]
     if len(volumes) == 0:
         raise MeshInputError(f"bodies.{body.name}.shape.file = {str(body.file)!r} holds no solid")
     if len(volumes) > 1:
@@ -117,17 +119,36 @@ def _imported_solid(body: PlacedBody) -> int:
     return volumes[0][1]
 
 
+def _stl_solid(body: PlacedBody) -> int:
+    """An OCC solid bounded by the STL's triangles (shared points and edges)."""
+    vertices, triangles = read_stl(body.file)
+    points = [occ.addPoint(*v) for v in vertices]
+    edges: dict[tuple[int, int], int] = {}
+    faces = []
+    for triangle in triangles:
+        loop = []
+        for a, b in ((triangle[0], triangle[1]), (triangle[1], triangle[2]),
+                     (triangle[2], triangle[0])):
+            key = (min(a, b), max(a, b))
+            if key not in edges:
+                edges[key] = occ.addLine(points[key[0]], points[key[1]])
+            loop.append(edges[key])
+        faces.append(occ.addPlaneSurface([occ.addCurveLoop(loop)]))
+    return occ.addVolume([occ.addSurfaceLoop(faces)])
+
+
 def imported_reference_bounds(body: PlacedBody) -> np.ndarray:
-    """(2, 3) world bounds at t = 0 of an imported body (imports it, then removes it)."""
-    tag = _imported_solid(body)
-    axis, angle = rotation_axis_angle(body.rotation_reference)  # body frame -> world at t = 0
-    if angle > 0.0:
-        occ.rotate([(3, tag)], 0.0, 0.0, 0.0, *axis, angle)
-    occ.translate([(3, tag)], *body.cm_reference_world)
+    """(2, 3) world bounds at t = 0 of an imported body (the file's own frame, scaled)."""
+    if body.kind == "stl":
+        vertices = read_stl(body.file)[0] * body.scale
+        return np.vstack([vertices.min(axis=0), vertices.max(axis=0)])
+    made = [(d, t) for d, t in occ.importShapes(str(body.file), highestDimOnly=True) if d == 3]
+    if not made:
+        raise MeshInputError(f"bodies.{body.name}.shape.file = {str(body.file)!r} holds no solid")
     occ.synchronize()
-    box = np.array(occ.getBoundingBox(3, tag)).reshape(2, 3)
-    occ.remove([(3, tag)], recursive=True)
-    return box
+    boxes = np.array([occ.getBoundingBox(d, t) for d, t in made]).reshape(-1, 2, 3)
+    occ.remove(made, recursive=True)
+    return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)]) * body.scale
 
 
 def fluid_volume(box: FarField, solids: list[int]) -> int:
