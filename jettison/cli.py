@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 
 from jettison.scenario import ScenarioError, builtin_scenario_path
@@ -58,16 +59,34 @@ def cmd_service(args) -> int:
                        observers=args.observer)
 
 
-def build_parser() -> argparse.ArgumentParser:
+# Commands whose modules import heavy libraries (numba, gmsh, matplotlib): their parsers
+# are added only when asked for, so that `jettison service` starts quickly.
+LAZY_COMMANDS = {
+    "cfd": "jettison.services.cfd.steady_case:add_cli",
+    "aero-table": "jettison.services.aero_table.build:add_cli",
+}
+
+
+def _add_lazy(sub, name: str) -> None:
+    module_name, _, function = LAZY_COMMANDS[name].partition(":")
+    getattr(importlib.import_module(module_name), function)(sub)
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="jettison", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     add_run(sub)
     add_service(sub)
+    wanted = [a for a in (argv or []) if not a.startswith("-")][:1]
+    for name in LAZY_COMMANDS:
+        if not wanted or wanted[0] == name or wanted[0] not in ("run", "service"):
+            _add_lazy(sub, name)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    args = build_parser(argv).parse_args(argv)
     try:
         return args.func(args)
     except (ScenarioError, ValueError) as err:

@@ -95,3 +95,21 @@ def test_outward_table_loads_push_the_boosters_further(tmp_path):
         dy_air = with_air.summary["bodies"][side]["position"][1]
         dy_none = no_air.summary["bodies"][side]["position"][1]
         assert sign * (dy_air - dy_none) > 0
+
+
+def test_grid_spec_and_mirrored_poses():
+    from jettison.scenario import load_scenario
+    from jettison.services.aero_table.build import parse_grid, poses_at
+
+    grid = parse_grid("dx=0:1:3,dy=0:0.5:2,yaw=0:4:3")
+    np.testing.assert_array_equal(grid["dy_m"], [0.0, 0.5])
+    with pytest.raises(ValueError, match="missing axes"):
+        parse_grid("dx=0:1:3")
+    scenario = load_scenario(CONFIG / "standard.toml")
+    poses = poses_at(scenario, {"dx_m": 0.3, "dy_m": 0.2, "yaw_deg": 2.0})
+    (pr, qr), (pl, ql) = poses["booster_right"], poses["booster_left"]
+    np.testing.assert_allclose(pr, [12.8, 1.5, 0.0])
+    np.testing.assert_allclose(pl, [12.8, -1.5, 0.0])
+    # Mirror images: the same yaw magnitude, opposite sense; unit quaternions (w, x, y, z).
+    assert qr[3] == pytest.approx(-ql[3]) and qr[0] == pytest.approx(ql[0])
+    assert 2 * np.degrees(np.arcsin(qr[3])) == pytest.approx(2.0)
