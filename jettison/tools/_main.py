@@ -1,0 +1,18 @@
+"""`python -m jettison.tools.X ...`: one tool command without the main CLI."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def run_single(add_cli, argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="jettison")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_cli(sub)
+    args = parser.parse_args(argv if argv is not None else sys.argv[1:])
+    try:
+        return args.func(args)
+    except ValueError as err:
+        print(f"jettison: error: {err}", file=sys.stderr)
+        return 2

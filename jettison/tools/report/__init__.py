@@ -1,0 +1,85 @@
+"""`jettison report RUN.mcap [--compare OTHER.mcap ...] [--out DIR]`.
+
+Writes into DIR (default: a `report/` folder beside RUN.mcap) one PNG per figure,
+`report.html` (self-contained: the figures embedded as data URIs) and one CSV of
+time histories per run (`histories.csv` for RUN, `histories-<label>.csv` for each
+compared run). matplotlib is imported only when the command runs.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass
+class ReportResult:
+    out_dir: Path
+    html: Path
+    figures: dict[str, Path] = field(default_factory=dict)  # figure name -> PNG
+    csv: list[Path] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+
+def _csv_name(index: int, label: str) -> str:
+    return "histories.csv" if index == 0 else \
+        f"histories-{re.sub(r'[^A-Za-z0-9_.-]+', '_', label)}.csv"
+
+
+def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Path | None = None,
+                show_progress: bool = False) -> ReportResult:
+    from jettison.interface.mcap_reader import is_complete
+
+    from .figures import all_figures
+    from .histories import load_history, unique_labels
+    from .page import build_page
+    from .render import png_bytes
+    from .table import write_csv
+    from ..progress import Progress
+
+    paths = [Path(mcap), *map(Path, compare)]
+    runs = [load_history(p, show_progress=show_progress) for p in paths]
+    unique_labels(runs)
+    out_dir = Path(out) if out else paths[0].parent / "report"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result = ReportResult(out_dir, out_dir / "report.html")
+    csv_names = [_csv_name(i, r.label) for i, r in enumerate(runs)]
+    result.csv = [write_csv(r, out_dir / name) for r, name in zip(runs, csv_names)]
+    figures, result.notes = all_figures(runs)
+    progress, drawn = Progress("figures", len(figures), show_progress), []
+    for k, figure in enumerate(figures, start=1):
+        png = png_bytes(figure, len(runs))
+        result.figures[figure.name] = out_dir / f"{figure.name}.png"
+        result.figures[figure.name].write_bytes(png)
+        drawn.append((figure, png))
+        progress.update(k)
+    progress.close()
+    page = build_page(runs, drawn, result.notes, csv_names, [is_complete(p) for p in paths])
+    result.html.write_text(page, encoding="utf-8")
+    return result
+
+
+def cmd_report(args) -> int:
+    result = make_report(args.mcap, args.compare or [], args.out, show_progress=not args.quiet)
+    for note in result.notes:
+        print(f"  left out: {note}")
+    print(f"report: {result.html} ({len(result.figures)} figures, {len(result.csv)} CSV files)")
+    return 0
+
+
+def add_cli(subparsers) -> None:
+    p = subparsers.add_parser("report", help="the paper's figures (PNG), an HTML page and the "
+                                             "time histories (CSV) of one run or several")
+    p.add_argument("mcap", help="the run's MCAP file")
+    p.add_argument("--compare", nargs="+", metavar="OTHER", help="more runs to overlay")
+    p.add_argument("--out", help="output folder (default: report/ beside the MCAP file)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_report)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .._main import run_single
+
+    return run_single(add_cli, argv)

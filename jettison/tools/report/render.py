@@ -1,0 +1,82 @@
+"""Drawing the figures of figures.py with matplotlib (Agg backend) into PNG bytes."""
+
+from __future__ import annotations
+
+import io
+
+from .figures import Figure, Panel, Series
+
+LINE_STYLES = ("-", "--", ":", "-.")
+PANEL_HEIGHT_IN = 2.6
+WIDTH_IN = 9.0
+DPI = 110
+MARKER_CHARS = 14
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")  # no display: files only
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _style(series: Series, n_runs: int) -> dict:
+    """One run: a colour per member. Several: a colour per run, a line style per member."""
+    if n_runs == 1:
+        return {"color": f"C{series.member % 10}", "linestyle": "-"}
+    return {"color": f"C{series.run % 10}", "linestyle": LINE_STYLES[series.member % 4]}
+
+
+def _draw_events(ax, panel: Panel, n_runs: int, label_them: bool) -> None:
+    for t, text, run in panel.events:
+        ax.axvline(t, color=f"C{run % 10}" if n_runs > 1 else "0.5", linewidth=0.7,
+                   linestyle=":", alpha=0.8)
+        if label_them:  # names only, kept out of the layout: the HTML lists the events
+            names = ",".join(part.split(" ")[0] for part in text.split(", "))
+            short = names if len(names) <= MARKER_CHARS else names[:MARKER_CHARS - 1] + "…"
+            note = ax.annotate(short, (t, 0.98), xycoords=("data", "axes fraction"), rotation=90,
+                               fontsize=5.5, va="top", ha="right", color="0.35")
+            note.set_in_layout(False)
+
+
+def _draw_scatter(plt, fig, ax, panel: Panel) -> None:
+    s = panel.series[0]
+    if s.triangles is not None:
+        art = ax.tripcolor(s.x, s.y, s.triangles, s.values, shading="gouraud", cmap="viridis")
+    else:
+        art = ax.scatter(s.x, s.y, c=s.values, s=4, cmap="viridis")
+    fig.colorbar(art, ax=ax, label=panel.colorbar)
+    ax.set_aspect("equal")
+
+
+def _draw_panel(plt, fig, ax, panel: Panel, n_runs: int, first: bool) -> None:
+    if panel.kind == "scatter":
+        _draw_scatter(plt, fig, ax, panel)
+    else:
+        for s in panel.series:
+            ax.plot(s.x, s.y, label=s.label, linewidth=1.0, **_style(s, n_runs))
+        if panel.kind == "outline":
+            ax.set_aspect("equal")
+        _draw_events(ax, panel, n_runs, label_them=first)
+        if first:
+            ax.legend(fontsize=6.5, ncol=2 if len(panel.series) > 6 else 1, loc="best")
+    ax.set_xlabel(panel.xlabel)
+    ax.set_ylabel(panel.ylabel)
+    ax.grid(True, linewidth=0.3)
+
+
+def png_bytes(figure: Figure, n_runs: int) -> bytes:
+    plt = _pyplot()
+    heights = [PANEL_HEIGHT_IN * (1.6 if p.kind != "line" else 1.0) for p in figure.panels]
+    fig, axes = plt.subplots(len(figure.panels), 1, figsize=(WIDTH_IN, sum(heights) + 0.6),
+                             squeeze=False)
+    for k, (ax, panel) in enumerate(zip(axes[:, 0], figure.panels)):
+        _draw_panel(plt, fig, ax, panel, n_runs, first=(k == 0))
+    fig.suptitle(figure.title, fontsize=10)
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=DPI)
+    plt.close(fig)
+    return buffer.getvalue()
