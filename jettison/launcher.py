@@ -76,7 +76,7 @@ class Launcher:
     def _start(self, name: str, args: list[str]) -> None:
         log_path = self.run_dir / "logs" / f"{name}.log"
         log = open(log_path, "wb")
-        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", "PYTHONPATH": absolute_pythonpath()}
         popen = subprocess.Popen(service_command(*args), stdout=log, stderr=subprocess.STDOUT,
                                  cwd=self.run_dir, env=env, start_new_session=True)
         self.processes.append(Process(name, popen, log_path))
@@ -193,6 +193,12 @@ class Launcher:
         summary = summary_mod.build(mcap_path, self.scenario, status, error, wall_s)
         (self.run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
         return RunResult(self.run_dir, status, error, summary)
+
+
+def absolute_pythonpath() -> str:
+    """The services run in the run directory: `PYTHONPATH=.` must keep meaning here."""
+    parts = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    return os.pathsep.join(str(Path(p).resolve()) for p in parts)
 
 
 def progress_line(status: dict) -> str:
