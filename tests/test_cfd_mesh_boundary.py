@@ -11,6 +11,7 @@ import pytest
 from jettison.interface.shapes import revolution_from_scenario
 from jettison.services.cfd.mesh.checks import area_vectors
 from jettison.services.cfd.mesh.generate import generate_mesh
+from jettison.services.cfd.mesh.quality import tet_mean_ratio
 
 STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
 
@@ -95,3 +96,16 @@ def test_patches_are_named_and_placed(standard):
     outward = np.einsum("ij,ij->i", area_vectors(mesh.nodes, far), centroid - (lower + upper) / 2)
     assert np.all(outward > 0.0)
     assert set(np.unique(mesh.boundary_patch)) == set(range(len(mesh.patches)))
+
+
+def test_info_reports_preset_sizes_count_quality_and_time(standard):
+    """Reference: the contract's info fields, recomputed here from the arrays: cell
+    count = len(tets), quality range = the mean-ratio kernel's min/max (0 < q <= 1)."""
+    _, mesh = standard
+    info = mesh.info
+    assert info["preset"] == "draft" and info["sizes"]["h_gap"] > 0.0
+    assert info["cells"] == len(mesh.tets) and info["nodes"] == len(mesh.nodes)
+    quality = tet_mean_ratio(mesh.nodes, mesh.tets)
+    assert (info["quality_min"], info["quality_max"]) == (quality.min(), quality.max())
+    assert 0.0 < info["quality_min"] <= info["quality_max"] <= 1.0 + 1e-12
+    assert 0.0 < info["generation_s"] < 60.0

@@ -138,3 +138,13 @@ def test_gmsh_state_is_left_as_found():
         assert gmsh.model.getCurrent() == "callers_model"
     finally:
         gmsh.finalize()
+
+
+def test_regeneration_is_deterministic(moved):
+    """Reference: a run regenerates meshes; the same scenario and poses must give the
+    same mesh, bit for bit, so that a rerun reproduces its loads."""
+    scenario, mesh = moved
+    pose = (BOOSTER_CM + [0.0, 0.1, 0.0], quaternion_about([0, 0, 1], 2.0))
+    again = generate_mesh(scenario, "draft", poses={"booster_right": pose})
+    assert np.array_equal(again.nodes, mesh.nodes) and np.array_equal(again.tets, mesh.tets)
+    assert np.array_equal(again.boundary_faces, mesh.boundary_faces)

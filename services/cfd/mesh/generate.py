@@ -15,7 +15,6 @@ measured (quality). The preset table below holds every size parameter.
 
 from __future__ import annotations
 
-import os
 import time
 
 import gmsh
@@ -55,6 +54,7 @@ PRESETS = {
                "h_far": 2.0},
     "fine": {"h_wall": 0.06, "h_gap": 0.02, "gap_factor": 0.4, "growth": 0.11, "h_far": 1.6},
 }
+GMSH_THREADS = 1
 GEOMETRY_TOLERANCE = 1e-6  # m, for recognising box faces and wall surfaces
 DISTANCE_SAMPLES = 2e5  # sampling points of the Distance field of imported bodies
 WALL_MATCH_TOLERANCE = 1e-4  # m, median |signed distance| of a wall's nodes to its body
@@ -104,7 +104,10 @@ def occ_synchronize() -> None:
 
 
 def _threads() -> int:
-    return max(1, min(4, os.cpu_count() or 1))
+    """One gmsh thread: with more, surfaces are meshed in a varying order and the same
+    input gives a slightly different mesh (31829..32093 draft tets in three runs), and on
+    2 cores it was no faster (the Python size callback serialises on the GIL)."""
+    return GMSH_THREADS
 
 
 def _far_field(scenario: dict, bodies: list[PlacedBody], planes) -> FarField:
