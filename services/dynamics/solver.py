@@ -58,6 +58,7 @@ class DynamicsSolver:
         self.gravity_world = np.asarray(scenario["environment"]["gravity_world"], float)
         self.world.setGravity(np.zeros(3))  # applied as a weighted kick, see above
         self._h_prev = 0.0
+        self.dart_steps = 0  # every DART step taken, bisection probes included
         self._old_pushes: list | None = None
         self.joints = build_joints(scenario, self.bodies, self.world)
         self.springs = build_springs(scenario, self.bodies)
@@ -123,6 +124,7 @@ class DynamicsSolver:
         before = self._velocities()
         self._apply_forces(h)
         step_world(self.world, self.bodies, h)
+        self.dart_steps += 1
         return before
 
     def _record_step(self, before: dict, h: float) -> None:
