@@ -71,6 +71,7 @@ class Launcher:
         self.processes: list[Process] = []
         self.status_queue: queue.SimpleQueue = queue.SimpleQueue()
         self.last_status: dict | None = None
+        self.progress = Progress(sys.stdout)
 
     # -- Processes.
     def _start(self, name: str, args: list[str]) -> None:
@@ -124,7 +125,7 @@ class Launcher:
             except queue.Empty:
                 break
             if self.show_progress:
-                print(progress_line(self.last_status), flush=True)
+                self.progress.show(self.last_status)
 
     # -- The run.
     def run(self) -> RunResult:
@@ -193,6 +194,28 @@ class Launcher:
         summary = summary_mod.build(mcap_path, self.scenario, status, error, wall_s)
         (self.run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
         return RunResult(self.run_dir, status, error, summary)
+
+
+class Progress:
+    """One line updated in place on a terminal; elsewhere a line every 10 % or 30 s."""
+
+    def __init__(self, stream):
+        self.stream = stream
+        self.tty = stream.isatty()
+        self.last_printed = (-1.0, 0.0, "")  # progress, wall time, state
+
+    def show(self, status: dict) -> None:
+        line = progress_line(status)
+        if self.tty:
+            end = "\n" if status["state"] in ("completed", "failed") else ""
+            self.stream.write("\r\033[K" + line + end)
+            self.stream.flush()
+            return
+        progress, wall, state = self.last_printed
+        now = time.monotonic()
+        if (status["state"] != state or status["progress"] - progress >= 0.1 or now - wall >= 30):
+            print(line, file=self.stream, flush=True)
+            self.last_printed = (status["progress"], now, status["state"])
 
 
 def absolute_pythonpath() -> str:

@@ -62,6 +62,7 @@ class Coordinator:
         self.last_status_s = 0.0
         self.started_s = 0.0
         self.step_index = 0
+        self.steps_done = 0
         self.left: set[str] = set()
         self.finished = False
 
@@ -139,7 +140,8 @@ class Coordinator:
                     raise RunFailure(f"participants {late} did not finish step {n} "
                                      f"within {self.step_timeout_s} s")
                 self._pump(0.5)
-            self._publish_status("running", every=STATUS_PERIOD_S)
+        self.steps_done = n + 1
+        self._publish_status("running", every=STATUS_PERIOD_S)
 
     def _await_leaves(self) -> None:
         """Stay (and so stay alive) until everyone has left, so that lingering observers
@@ -162,8 +164,9 @@ class Coordinator:
             return
         self.last_status_s = now
         n = self.step_index
+        done = self.steps_done
         if progress is None:
-            progress = n / self.times.count if state == "running" else 0.0
+            progress = done / self.times.count
         elapsed = now - self.started_s if self.started_s else 0.0
         eta = elapsed * (1.0 - progress) / progress if progress > 0 else -1.0
         roster = [{"name": name, **{k: r[k] for k in ("stage", "observer", "reads", "writes",
@@ -172,7 +175,7 @@ class Coordinator:
         body = messages.make("jettison.RunStatus", state=state, t_end=self.times.t_end,
                              progress=progress, eta_s=eta, error=error, roster=roster,
                              published=dict(self.ledger.counts))
-        self._put(self.status_pub, topics.STATUS, body, n, self.times.t(n))
+        self._put(self.status_pub, topics.STATUS, body, n, min(self.times.t(done), self.times.t_end))
 
     # -- Everything that arrives.
     def _pump(self, timeout: float) -> None:
