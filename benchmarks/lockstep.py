@@ -19,6 +19,7 @@ two-stage step two, so the ideal ratio overhead / raw RTT is 1 (2 for two stages
 
     /work/venv/bin/python benchmarks/lockstep.py [--steps 10000] [--pings 5000]
         [--profile DIR]   # an extra run with the participants under cProfile
+        [--diagnose]      # hand-started variants: 1 or 2 participants, recorder or not
 
 Last line of output: one JSON object with the figures, units in the key names.
 """
@@ -186,38 +187,54 @@ def print_profile(profile_dir: Path, limit: int = 25) -> None:
         pstats.Stats(str(prof)).sort_stats("tottime").print_stats(limit)
 
 
+def load_average() -> float:
+    """1-minute load average: a machine shared with other jobs inflates every figure."""
+    return os.getloadavg()[0]
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=10_000)
     parser.add_argument("--pings", type=int, default=5_000)
     parser.add_argument("--warmup", type=int, default=500)
     parser.add_argument("--profile", type=Path, help="also run the participants under cProfile")
+    parser.add_argument("--diagnose", action="store_true",
+                        help="also run hand-started variants: 1 or 2 participants, with and "
+                             "without the recorder, the recorder niced")
     args = parser.parse_args(argv)
+    load_before = load_average()
 
-    rtts = raw_round_trips(args.pings, args.warmup)
-    rtt_median, rtt_mean = statistics.median(rtts), statistics.fmean(rtts)
-    print(f"raw Zenoh round trip ({args.pings} after {args.warmup} warm-up, "
-          f"{len(typical_payload())} B): median {rtt_median:.1f} us, mean {rtt_mean:.1f} us, "
-          f"p99 {sorted(rtts)[int(0.99 * len(rtts))]:.1f} us")
-
+    # The raw round trip before and after the lockstep runs: the load may drift between.
+    rtts = raw_round_trips(args.pings // 2, args.warmup)
     with tempfile.TemporaryDirectory(prefix="jettison-lockstep-") as tmp:
         work = Path(tmp)
         same = run_lockstep(args.steps, (0, 0), work)
         two = run_lockstep(args.steps, (0, 1), work)
-        for label, fig in (("same stage", same), ("two stages", two)):
-            print(f"lockstep, 2 idle participants, {label}, {args.steps} steps: "
-                  f"{fig['overhead_us_per_step']:.1f} us/step mean "
-                  f"(median step interval {fig['median_step_interval_us']:.1f} us, "
-                  f"p99 {fig['p99_step_interval_us']:.1f} us); run wall {fig['wall_s']:.1f} s; "
-                  f"recorder missing {fig['recorder_missing'] or 'nothing'}")
+        rtts += raw_round_trips(args.pings - args.pings // 2, args.warmup)
         if args.profile:
             args.profile.mkdir(parents=True, exist_ok=True)
             run_lockstep(args.steps, (0, 0), work, "ProfiledIdleParticipant", args.profile.resolve())
             print_profile(args.profile)
+    if args.diagnose:
+        from _lockstep_variants import print_variants
+        print_variants(args.steps)
+    load_after = load_average()
 
+    rtt_median, rtt_mean = statistics.median(rtts), statistics.fmean(rtts)
+    print(f"raw Zenoh round trip ({len(rtts)} in two halves, each after {args.warmup} warm-up, "
+          f"{len(typical_payload())} B): median {rtt_median:.1f} us, mean {rtt_mean:.1f} us, "
+          f"p99 {sorted(rtts)[int(0.99 * len(rtts))]:.1f} us")
+    for label, fig in (("same stage", same), ("two stages", two)):
+        print(f"lockstep, 2 idle participants, {label}, {args.steps} steps: "
+              f"{fig['overhead_us_per_step']:.1f} us/step mean "
+              f"(median step interval {fig['median_step_interval_us']:.1f} us, "
+              f"p99 {fig['p99_step_interval_us']:.1f} us); run wall {fig['wall_s']:.1f} s; "
+              f"recorder missing {fig['recorder_missing'] or 'nothing'}")
     ratio = same["overhead_us_per_step"] / rtt_median
     print(f"ratio same-stage overhead / raw median RTT: {ratio:.2f} "
           f"(two stages: {two['overhead_us_per_step'] / rtt_median:.2f}; ideal 1 and 2)")
+    print(f"load average (1 min) {load_before:.2f} before, {load_after:.2f} after, "
+          f"on {os.cpu_count()} CPUs")
     print(json.dumps({
         "overhead_us_per_step": round(same["overhead_us_per_step"], 2),
         "raw_rtt_us": round(rtt_median, 2),
@@ -227,6 +244,8 @@ def main(argv: list[str] | None = None) -> None:
         "median_step_interval_us": round(same["median_step_interval_us"], 2),
         "two_stage_median_step_interval_us": round(two["median_step_interval_us"], 2),
         "steps": args.steps,
+        "load_avg_1min_before": round(load_before, 2),
+        "load_avg_1min_after": round(load_after, 2),
     }))
 
 
