@@ -48,7 +48,8 @@ def scenario_toml(steps: int, names: tuple[str, ...], work: Path) -> str:
     return "\n".join(lines)
 
 
-def service(name: str, common: list[str], extra: list[str], log: Path, nice: bool = False) -> subprocess.Popen:
+def service(name: str, common: list[str], extra: list[str], log: Path,
+            nice: bool = False) -> subprocess.Popen:
     prefix = ["nice", "-n", str(RECORDER_NICENESS)] if nice else []
     return subprocess.Popen(prefix + [sys.executable, "-m", "jettison", "service", name, *common, *extra],
                             stdout=open(log, "wb"), stderr=subprocess.STDOUT)
@@ -85,7 +86,7 @@ def run_variant(variant: Variant, steps: int) -> dict:
         if failed:
             raise RuntimeError(f"{variant.label}: exit codes {failed}")
         entries = [int(x) for x in (work / f"{names[0]}.txt").read_text().split()]
-    intervals_us = [(b - a) / 1e3 for a, b in zip(entries, entries[1:])]
+    intervals_us = [(b - a) / 1e3 for a, b in zip(entries, entries[1:], strict=False)]
     return {"median_step_interval_us": statistics.median(intervals_us),
             "mean_step_interval_us": statistics.fmean(intervals_us),
             "cpu_us_per_step": {n: 1e6 * s / steps for n, s in cpu_s.items()}}

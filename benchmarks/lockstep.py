@@ -47,7 +47,7 @@ sys.path.insert(0, str(BENCH_DIR))
 from _lockstep_participants import STOP, ping_key, pong_key  # noqa: E402
 
 from jettison.interface import messages, topics, transport  # noqa: E402
-from jettison.interface.mcap_reader import read_metadata, read_messages  # noqa: E402
+from jettison.interface.mcap_reader import read_messages, read_metadata  # noqa: E402
 from jettison.launcher import Launcher  # noqa: E402
 
 DT = 1.0 / 1024.0  # exact in binary: t_end = steps * DT gives exactly `steps` steps
@@ -63,7 +63,7 @@ def scenario_toml(steps: int, stages: tuple[int, int], cls: str, profile_dir: Pa
         "[run]", 'name = "lockstep-bench"', f"t_end = {steps * DT!r}", f"coupling_dt = {DT!r}",
         "join_timeout_s = 60.0", "step_timeout_s = 30.0", "",
     ]
-    for name, stage in zip(("idle_a", "idle_b"), stages):
+    for name, stage in zip(("idle_a", "idle_b"), stages, strict=True):
         lines += [f"[participants.{name}]", f'entry = "{MODULE}:{cls}"', f"stage = {stage}"]
         if profile_dir is not None:
             lines.append(f'options = {{ profile = "{profile_dir / (name + ".prof")}" }}')
@@ -106,7 +106,7 @@ def per_step_figures(mcap: Path, steps: int, n_stages: int) -> dict:
         raise RuntimeError(f"{mcap}: {commands} step commands, done counts {done_steps}; "
                            f"expected {steps * n_stages} and {steps} each")
     starts = [first_command_ns[n] for n in range(steps)]
-    intervals_us = [(b - a) / 1e3 for a, b in zip(starts, starts[1:])]
+    intervals_us = [(b - a) / 1e3 for a, b in zip(starts, starts[1:], strict=False)]
     return {"overhead_us_per_step": (last_done_ns - starts[0]) / 1e3 / steps,
             "median_step_interval_us": statistics.median(intervals_us),
             "p99_step_interval_us": sorted(intervals_us)[int(0.99 * len(intervals_us))]}
