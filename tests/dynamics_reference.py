@@ -207,3 +207,19 @@ def simulate(b: PlanarBooster, t_end: float) -> dict:
             break
         _detach_due(b, t, free_pose(y))
     return {"events": b.events, "state": y}
+
+
+def hinge_reaction(b: PlanarBooster, t: float) -> np.ndarray:
+    """The aft joint's reaction on the booster at time t of the hinge phase, world, N:
+    R = m a_cm - (gravity + springs), a_cm = psi'' z x arm - psi'^2 arm."""
+    pivot = b.angle_joint[1]
+    _activate(b, b.time_joint[0], b.time_joint[1], (b.cm0, np.zeros(3), 0.0, 0.0))
+    sol = solve_ivp(_hinge_rhs(b), (b.time_joint[1], t), [0.0, 0.0], method="DOP853",
+                    rtol=RTOL, atol=ATOL)
+    psi, omega = sol.y[:, -1]
+    cm, vel = _hinge_pose(b, psi, omega)
+    force, moment = _wrench(b, cm, vel, psi, omega, pivot)
+    i_pivot = b.izz + b.mass * np.sum((b.cm0 - pivot)[:2] ** 2)
+    arm = cm - pivot
+    accel = np.cross([0.0, 0.0, moment / i_pivot], arm) - omega**2 * arm
+    return b.mass * accel - force

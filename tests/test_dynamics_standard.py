@@ -11,7 +11,7 @@ by bisection to 1e-6 s, event times also within 1e-5 s (the location requirement
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +20,7 @@ from dynamics_reference import booster_from_scenario, simulate
 
 from jettison.scenario import load_scenario
 from jettison.services.dynamics.solver import DynamicsSolver, run_to_end
+from jettison.services.dynamics.world import rotation_from_wxyz
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 CASES = ["standard", "standard-alpha0", "standard-alpha1.5", "standard-alpha3",
@@ -27,7 +28,7 @@ CASES = ["standard", "standard-alpha0", "standard-alpha1.5", "standard-alpha3",
 BOOSTERS = ["booster_right", "booster_left"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def dart_run(case: str):
     scenario = load_scenario(CONFIG / f"{case}.toml")
     solver = DynamicsSolver(scenario)
@@ -38,7 +39,6 @@ def dart_run(case: str):
 def relative_motion(result, booster: str) -> dict:
     """dY, dVy (m, m/s) and yaw rate r (rad/s) of the booster CM, core frame, core CM origin."""
     core, b = result.bodies["core"], result.bodies[booster]
-    from jettison.services.dynamics.world import rotation_from_wxyz
     r_core = rotation_from_wxyz(core.orientation_wxyz)
     dx = r_core.T @ (b.position_world - core.position_world)
     dv = r_core.T @ (b.velocity_world - core.velocity_world)

@@ -27,6 +27,9 @@ class SpringState:
 
 @dataclass
 class JointState:
+    """A joint's reaction on its bodies[0], from the Newton–Euler balance of the last
+    internal step (its value at that step's start, t - internal_dt); zero once released."""
+
     engaged: bool
     force_world: np.ndarray  # (3,) N, reaction on bodies[0]
     moment_world: np.ndarray  # (3,) N m, couple on bodies[0] at the joint point
