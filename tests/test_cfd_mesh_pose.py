@@ -126,16 +126,18 @@ def test_quarter_domain_refused_when_boosters_are_not_mirror_images():
 
 def test_gmsh_state_is_left_as_found():
     """Reference: the API contract: a caller without gmsh running finds it finalized
-    afterwards; a caller with gmsh running keeps it, and its current model."""
+    afterwards; a caller with gmsh running keeps it, its current model and options."""
     scenario = load_standard()
     generate_mesh(scenario, "draft")
     assert not gmsh.isInitialized()
     gmsh.initialize()
     try:
         gmsh.model.add("callers_model")
+        gmsh.option.setNumber("Mesh.Algorithm3D", 10)
         generate_mesh(scenario, "draft")
         assert gmsh.isInitialized()
         assert gmsh.model.getCurrent() == "callers_model"
+        assert gmsh.option.getNumber("Mesh.Algorithm3D") == 10
     finally:
         gmsh.finalize()
 

@@ -54,7 +54,6 @@ PRESETS = {
                "h_far": 2.0},
     "fine": {"h_wall": 0.06, "h_gap": 0.02, "gap_factor": 0.4, "growth": 0.11, "h_far": 1.6},
 }
-GMSH_THREADS = 1
 GEOMETRY_TOLERANCE = 1e-6  # m, for recognising box faces and wall surfaces
 DISTANCE_SAMPLES = 2e5  # sampling points of the Distance field of imported bodies
 WALL_MATCH_TOLERANCE = 1e-4  # m, median |signed distance| of a wall's nodes to its body
@@ -66,7 +65,7 @@ def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = N
     sizes = preset_sizes(preset)
     planes = symmetry_planes(scenario)
     bodies = placed_bodies(scenario, poses)
-    with gmsh_model("jettison_fluid", threads=_threads()):
+    with gmsh_model("jettison_fluid", _gmsh_options(sizes)):
         box = _far_field(scenario, bodies, planes)
         meshed, mirror_of = bodies_in_domain(bodies, planes)
         _check_inside(meshed, box, planes)
@@ -76,7 +75,10 @@ def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = N
         _check_imported_symmetry(meshed, solids, planes)
         fluid = fluid_volume(box, solids)
         kinds = boundary_surface_kinds(fluid, box, planes, GEOMETRY_TOLERANCE)
-        _mesh_volume(meshed, sizes, [tag for tag, kind in kinds.items() if kind == "wall"])
+        walls = [tag for tag, kind in kinds.items() if kind == "wall"]
+        gmsh.model.mesh.setSizeCallback(make_size_callback(meshed, sizes))
+        _imported_size_field(meshed, sizes, walls)
+        gmsh.model.mesh.generate(3)
         surfaces = sorted(kinds)
         nodes, tets, faces, owner = mesh_arrays(fluid, surfaces)
     surface_patch, patches = _patches(nodes, faces, owner, surfaces, kinds, meshed, planes)
@@ -101,13 +103,6 @@ def preset_sizes(preset: str) -> dict:
 
 def occ_synchronize() -> None:
     gmsh.model.occ.synchronize()
-
-
-def _threads() -> int:
-    """One gmsh thread: with more, surfaces are meshed in a varying order and the same
-    input gives a slightly different mesh (31829..32093 draft tets in three runs), and on
-    2 cores it was no faster (the Python size callback serialises on the GIL)."""
-    return GMSH_THREADS
 
 
 def _far_field(scenario: dict, bodies: list[PlacedBody], planes) -> FarField:
@@ -162,20 +157,25 @@ def _check_imported_symmetry(bodies, solids, planes) -> None:
                                     f"{bounds[:, axis].tolist()} m)")
 
 
-def _mesh_volume(bodies: list[PlacedBody], sizes: dict, walls: list[int]) -> None:
-    """Size field and options, then 2D and 3D meshing."""
-    option = gmsh.option.setNumber
-    option("Mesh.MeshSizeFromPoints", 0)
-    option("Mesh.MeshSizeFromCurvature", 0)
-    option("Mesh.MeshSizeExtendFromBoundary", 0)
-    option("Mesh.MeshSizeMax", sizes["h_far"])
-    option("Mesh.MeshSizeMin", sizes["h_gap"] * 0.5)
-    option("Mesh.Algorithm", 6)  # Frontal-Delaunay surfaces
-    option("Mesh.Algorithm3D", 1)  # Delaunay volume
-    option("Mesh.Optimize", 1)
-    gmsh.model.mesh.setSizeCallback(make_size_callback(bodies, sizes))
-    _imported_size_field(bodies, sizes, walls)
-    gmsh.model.mesh.generate(3)
+def _gmsh_options(sizes: dict) -> dict[str, float]:
+    """gmsh options: sizes from our field only, Frontal-Delaunay surfaces, Delaunay volume.
+
+    One thread: with more, surfaces are meshed in a varying order and the same input
+    gave slightly different meshes (31829..32093 draft tets in three runs); on 2 cores
+    it was not faster either (the Python size callback serialises on the GIL).
+    """
+    return {
+        "General.Terminal": 0,
+        "General.NumThreads": 1,
+        "Mesh.MeshSizeFromPoints": 0,
+        "Mesh.MeshSizeFromCurvature": 0,
+        "Mesh.MeshSizeExtendFromBoundary": 0,
+        "Mesh.MeshSizeMax": sizes["h_far"],
+        "Mesh.MeshSizeMin": 0.5 * sizes["h_gap"],
+        "Mesh.Algorithm": 6,
+        "Mesh.Algorithm3D": 1,
+        "Mesh.Optimize": 1,
+    }
 
 
 def _imported_size_field(bodies: list[PlacedBody], sizes: dict, walls: list[int]) -> None:

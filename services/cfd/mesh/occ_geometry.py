@@ -27,14 +27,16 @@ occ = gmsh.model.occ
 
 
 @contextlib.contextmanager
-def gmsh_model(name: str, threads: int):
-    """A fresh gmsh model; gmsh is initialised and finalised here unless already running."""
+def gmsh_model(name: str, options: dict[str, float]):
+    """A fresh gmsh model with `options` set; gmsh is initialised and finalised here
+    unless the caller runs it, whose current model and option values are then restored."""
     owner = not gmsh.isInitialized()
     if owner:
         gmsh.initialize(readConfigFiles=False)
     callers_model = None if owner else gmsh.model.getCurrent()
-    gmsh.option.setNumber("General.Terminal", 0)
-    gmsh.option.setNumber("General.NumThreads", threads)
+    callers_options = {} if owner else {k: gmsh.option.getNumber(k) for k in options}
+    for key, value in options.items():
+        gmsh.option.setNumber(key, value)
     gmsh.model.add(name)
     try:
         yield
@@ -43,8 +45,11 @@ def gmsh_model(name: str, threads: int):
         gmsh.model.remove()
         if owner:
             gmsh.finalize()
-        elif callers_model:
-            gmsh.model.setCurrent(callers_model)
+        else:
+            for key, value in callers_options.items():
+                gmsh.option.setNumber(key, value)
+            if callers_model:
+                gmsh.model.setCurrent(callers_model)
 
 
 def body_solid(body: PlacedBody) -> int:
