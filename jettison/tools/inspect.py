@@ -10,21 +10,20 @@ the coordinator counted as published that never reached the recorder).
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 from jettison.interface import codec, topics
-from jettison.interface.mcap_reader import is_complete, read_metadata
+from jettison.interface.mcap_reader import is_complete
 
 from .progress import Progress
-from .runfile import check_readable, iter_raw, split_key, total_messages
+from .runfile import check_readable, iter_raw, read_metadata, split_key, total_messages
 
 DECODED = ("coord/step", "coord/status", "participants/*/ready", "participants/*/leave",
            "events/*")
 
 
 def _blank_report(path: Path) -> dict:
-    return {"file": str(path), "run_ids": [], "topics": {}, "messages": 0,
+    return {"file": str(path), "run_ids": [], "topics": {}, "messages": 0, "damaged_tail": None,
             "log_time_ns": None, "sim_time_s": None, "participants": {}, "events": [],
             "final_status": None}
 
@@ -59,7 +58,8 @@ def scan(path: str | Path, show_progress: bool = False) -> dict:
     report = _blank_report(path)
     progress = Progress("inspect", total_messages(path), show_progress)
     span, log_span, run_ids = [float("inf"), float("-inf")], [None, None], set()
-    for n, rec in enumerate(iter_raw(path), start=1):
+    damage = []
+    for n, rec in enumerate(iter_raw(path, on_damage=damage.append), start=1):
         run_ids.add(split_key(rec.topic)[0])
         topic = report["topics"].setdefault(rec.suffix, {"messages": 0, "schema": None})
         topic["messages"] += 1
@@ -77,13 +77,14 @@ def scan(path: str | Path, show_progress: bool = False) -> dict:
     report["log_time_ns"] = log_span if log_span[0] is not None else None
     report["sim_time_s"] = span if span[0] <= span[1] else None
     report["events"].sort(key=lambda e: e["t"])
+    report["damaged_tail"] = f"{type(damage[0]).__name__}: {damage[0]}" if damage else None
     report.update(_file_checks(path))
     return report
 
 
 def _file_checks(path: Path) -> dict:
     """The finished-file check, the recorder's completeness record and the scenario."""
-    metadata = read_metadata(path) if is_complete(path) else _metadata_by_scan(path)
+    metadata = read_metadata(path)
     out = {"complete": is_complete(path), "completeness": None, "scenario": None}
     if "completeness" in metadata:
         rec = metadata["completeness"]
@@ -92,22 +93,6 @@ def _file_checks(path: Path) -> dict:
                                "missing": json.loads(rec.get("missing", "{}"))}
     if "scenario" in metadata:
         out["scenario"] = json.loads(metadata["scenario"]["json"])
-    return out
-
-
-def _metadata_by_scan(path: Path) -> dict[str, dict[str, str]]:
-    """Metadata records of a file without a summary: read them in a linear scan."""
-    from mcap.records import Metadata
-    from mcap.stream_reader import StreamReader
-
-    out = {}
-    with open(path, "rb") as f:
-        try:
-            for record in StreamReader(f, skip_magic=False).records:
-                if isinstance(record, Metadata):
-                    out[record.name] = dict(record.metadata)
-        except Exception:  # the truncated tail: keep what was read before it
-            pass
     return out
 
 
@@ -163,6 +148,8 @@ def _span_lines(report: dict) -> list[str]:
 def _completeness_text(report: dict) -> str:
     footer = "file finished (summary and footer)" if report["complete"] else \
         "file NOT finished (no summary/footer: the recorder died?)"
+    if report.get("damaged_tail"):
+        footer += ", read up to a damaged record"
     c = report["completeness"]
     if c is None:
         return f"{footer}; no completeness record"
@@ -195,12 +182,3 @@ def add_cli(subparsers) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=cmd_inspect)
 
-
-def main(argv: list[str] | None = None) -> int:
-    from ._main import run_single
-
-    return run_single(add_cli, argv)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

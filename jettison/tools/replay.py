@@ -13,7 +13,6 @@ lost at the start either.
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -173,12 +172,3 @@ def add_cli(subparsers) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=cmd_replay)
 
-
-def main(argv: list[str] | None = None) -> int:
-    from ._main import run_single
-
-    return run_single(add_cli, argv)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -9,7 +9,6 @@ compared run). matplotlib is imported only when the command runs.
 from __future__ import annotations
 
 import re
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,12 +31,12 @@ def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Pat
                 show_progress: bool = False) -> ReportResult:
     from jettison.interface.mcap_reader import is_complete
 
+    from ..progress import Progress
     from .figures import all_figures
     from .histories import load_history, unique_labels
     from .page import build_page
     from .render import png_bytes
     from .table import write_csv
-    from ..progress import Progress
 
     paths = [Path(mcap), *map(Path, compare)]
     runs = [load_history(p, show_progress=show_progress) for p in paths]
@@ -46,7 +45,7 @@ def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Pat
     out_dir.mkdir(parents=True, exist_ok=True)
     result = ReportResult(out_dir, out_dir / "report.html")
     csv_names = [_csv_name(i, r.label) for i, r in enumerate(runs)]
-    result.csv = [write_csv(r, out_dir / name) for r, name in zip(runs, csv_names)]
+    result.csv = [write_csv(r, out_dir / name) for r, name in zip(runs, csv_names, strict=False)]
     figures, result.notes = all_figures(runs)
     progress, drawn = Progress("figures", len(figures), show_progress), []
     for k, figure in enumerate(figures, start=1):
@@ -77,9 +76,3 @@ def add_cli(subparsers) -> None:
     p.add_argument("--out", help="output folder (default: report/ beside the MCAP file)")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=cmd_report)
-
-
-def main(argv: list[str] | None = None) -> int:
-    from .._main import run_single
-
-    return run_single(add_cli, argv)

@@ -25,11 +25,10 @@ from pathlib import Path
 import numpy as np
 
 from jettison.interface import frames, topics
-from jettison.interface.mcap_reader import read_messages, read_scenario
 from jettison.summary import WORLD_STATE, fixed_reference
 
 from ..progress import Progress
-from ..runfile import check_readable, total_messages
+from ..runfile import check_readable, iter_decoded, read_scenario, total_messages
 
 READ = ("state/*", "loads/*", "springs/*", "joints/*", "clearance/*", "events/*", "field/**")
 STATE_VECTORS = ("position_world", "velocity_world", "acceleration_world", "angular_velocity_world",
@@ -84,14 +83,13 @@ def _collect(path: Path, show_progress: bool) -> dict:
     by_key: dict[str, dict[int, dict]] = {}
     events, fields = [], []
     progress = Progress(f"reading {path.name}", total_messages(path, READ), show_progress)
-    for n, rec in enumerate(read_messages(path, READ), start=1):
-        m = rec.message
-        if topics.matches("events/*", rec.suffix):
+    for n, (suffix, m) in enumerate(iter_decoded(path, READ), start=1):
+        if topics.matches("events/*", suffix):
             events.append({"t": m["event_t"], "kind": m["kind"], "name": m["name"]})
-        elif topics.matches("field/**", rec.suffix):
+        elif topics.matches("field/**", suffix):
             fields.append(m)
         elif m.get("step", -1) >= 0:
-            by_key.setdefault(rec.suffix, {})[m["step"]] = m
+            by_key.setdefault(suffix, {})[m["step"]] = m
         progress.update(n)
     progress.close()
     return {"by_key": by_key, "events": sorted(events, key=lambda e: e["t"]), "fields": fields}

@@ -20,7 +20,7 @@ def _runs_table(runs: list[RunHistory], csv_names: list[str], complete: list[boo
         f"<td>{len(r.t)}</td><td>{(r.t[-1] if len(r.t) else float('nan')):.4f}</td>"
         f"<td>{escape(r.reference_body or 'world')}</td>"
         f"<td>{'yes' if ok else 'NO'}</td><td><a href=\"{escape(c)}\">{escape(c)}</a></td></tr>"
-        for r, c, ok in zip(runs, csv_names, complete))
+        for r, c, ok in zip(runs, csv_names, complete, strict=False))
     return ("<table><tr><th>run</th><th>file</th><th>steps</th><th>final t [s]</th>"
             "<th>reference</th><th>recording complete</th><th>time histories</th></tr>"
             f"{rows}</table>")

@@ -72,7 +72,7 @@ def png_bytes(figure: Figure, n_runs: int) -> bytes:
     heights = [PANEL_HEIGHT_IN * (1.6 if p.kind != "line" else 1.0) for p in figure.panels]
     fig, axes = plt.subplots(len(figure.panels), 1, figsize=(WIDTH_IN, sum(heights) + 0.6),
                              squeeze=False)
-    for k, (ax, panel) in enumerate(zip(axes[:, 0], figure.panels)):
+    for k, (ax, panel) in enumerate(zip(axes[:, 0], figure.panels, strict=False)):
         _draw_panel(plt, fig, ax, panel, n_runs, first=(k == 0))
     fig.suptitle(figure.title, fontsize=10)
     fig.tight_layout()
