@@ -74,6 +74,32 @@ def test_moved_mesh_is_valid_and_closed(moved):
     assert np.max(np.abs(shape.signed_distance(nodes))) < 1e-7
 
 
+def quaternion_product(p, q) -> np.ndarray:
+    """Hamilton product p q of (w, x, y, z) quaternions: rotate by q, then by p."""
+    pw, pv, qw, qv = p[0], np.asarray(p[1:]), q[0], np.asarray(q[1:])
+    return np.concatenate([[pw * qw - pv @ qv], pw * qv + qw * pv + np.cross(pv, qv)])
+
+
+def test_pose_is_relative_to_a_rotated_initial_body_frame():
+    """Reference: with `orientation_wxyz` = 90 deg about x at t = 0, the same world
+    geometry has a rotated body frame; the pose that rotates the booster 2 deg about
+    world z is then q = q_z(2) q_0. Its wall must lie on the shape moved exactly as in
+    the identity-frame test (x_body = R_z(2)^T (x - p) in the world-parallel frame),
+    to OCC's 1e-7 m."""
+    scenario = load_standard()
+    rotated = load_standard()
+    q0 = quaternion_about([1, 0, 0], 90.0)
+    rotated["bodies"]["booster_right"]["orientation_wxyz"] = q0.tolist()
+    pose = (BOOSTER_CM + [0.0, 0.1, 0.0], quaternion_product(quaternion_about([0, 0, 1], 2.0), q0))
+    other = generate_mesh(rotated, "draft", poses={"booster_right": pose})
+    faces = other.boundary_faces[other.boundary_patch == other.patch_index("booster_right")]
+    wall = other.nodes[np.unique(faces)]
+    table = scenario["bodies"]["booster_right"]
+    shape = revolution_from_scenario(table["shape"], table["cm_world"])
+    body = (wall - (BOOSTER_CM + [0.0, 0.1, 0.0])) @ rotation_z(2.0)
+    assert np.max(np.abs(shape.signed_distance(body))) < 1e-7
+
+
 @pytest.mark.parametrize("pose", [
     (BOOSTER_CM, quaternion_about([0, 1, 0], 2.0)),  # pitched: axis leaves z = 0
     (BOOSTER_CM + [0.0, 0.0, 0.1], [1.0, 0.0, 0.0, 0.0]),  # lifted off the plane

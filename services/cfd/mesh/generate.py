@@ -3,8 +3,14 @@
     mesh = generate_mesh(scenario, preset="coarse", poses={"booster_right": (p, q)})
 
 `scenario` is the parsed scenario TOML (config/standard.toml), `poses` maps body
-name -> (CM position in world (3,), orientation quaternion (w, x, y, z) (4,)); bodies
-not named stay at their t = 0 poses (CM at `cm_world`, identity rotation).
+name -> (CM position in world (3,), orientation quaternion (w, x, y, z) (4,)) of the
+body frame; bodies not named stay at their t = 0 poses (`cm_world`, `orientation_wxyz`,
+default identity).
+
+`RawMesh.info` holds: preset, sizes (the PRESETS row), cells, nodes, quality_min /
+quality_max / quality_mean (mean ratio, 1 = regular), volume_min_m3 / volume_max_m3 /
+volume_total_m3, generation_s, farfield (box corners and extents, m), bodies (those
+meshed) and mirror_of ({body left out by a symmetry plane: its meshed mirror image}).
 
 Steps: body solids (occ_geometry) at their poses, the far-field box (farfield),
 reduced by the symmetry planes (symmetry), minus the bodies; a size field that
