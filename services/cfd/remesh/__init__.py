@@ -1,0 +1,1 @@
+"""Remeshing support: conservative transfer of the solution from an old mesh to a new one."""

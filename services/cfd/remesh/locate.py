@@ -1,0 +1,94 @@
+"""Point location in a tetrahedral mesh: nearest-centroid start (cKDTree), then a walk.
+
+Barycentric coordinates of p in cell c (vertices x_0..x_3):
+    (l_1, l_2, l_3) = J_c^{-1} (p - x_0),  l_0 = 1 - l_1 - l_2 - l_3,  J_c = [x_1-x_0, x_2-x_0, x_3-x_0].
+p is inside when all l_k >= -tol. Otherwise the walk steps to the neighbour across
+the face opposite the most negative l_k (cell_neighbours[c, k] is the cell across the
+face opposite vertex k, preprocess.py). A walk that leaves the mesh (a non-convex
+domain, or p outside it: a new wall faceted differently from the old) is retried from
+the next nearest centroids; a point found in no cell takes the cell where it is least
+outside, with its barycentric coordinates clamped to >= 0 and renormalised, i.e. the
+value is taken at a point of that cell (bounded, never extrapolated).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+from scipy.spatial import cKDTree
+
+INSIDE_TOLERANCE = 1e-10  # on barycentric coordinates
+MAX_WALK = 400
+
+
+def inverse_jacobians(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
+    p = nodes[tets]
+    jac = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]], axis=2)
+    return np.ascontiguousarray(np.linalg.inv(jac))
+
+
+@njit(cache=True, inline="always")
+def _barycentric(p, c, origin, inv):
+    q0, q1, q2 = p[0] - origin[c, 0], p[1] - origin[c, 1], p[2] - origin[c, 2]
+    l1 = inv[c, 0, 0] * q0 + inv[c, 0, 1] * q1 + inv[c, 0, 2] * q2
+    l2 = inv[c, 1, 0] * q0 + inv[c, 1, 1] * q1 + inv[c, 1, 2] * q2
+    l3 = inv[c, 2, 0] * q0 + inv[c, 2, 1] * q1 + inv[c, 2, 2] * q2
+    return np.array([1.0 - l1 - l2 - l3, l1, l2, l3])
+
+
+@njit(cache=True)
+def _walk(p, start, origin, inv, neighbours):
+    """(cell, barycentric, inside) where the walk from `start` ends."""
+    c = start
+    lam = _barycentric(p, c, origin, inv)
+    for _ in range(MAX_WALK):
+        k = np.argmin(lam)
+        if lam[k] >= -INSIDE_TOLERANCE:
+            return c, lam, True
+        nb = neighbours[c, k]
+        if nb < 0:
+            return c, lam, False
+        c = nb
+        lam = _barycentric(p, c, origin, inv)
+    return c, lam, False
+
+
+@njit(cache=True, parallel=True)
+def locate_kernel(points, candidates, origin, inv, neighbours, host, bary, found):
+    for i in prange(points.shape[0]):
+        best_c, best_min = -1, -np.inf
+        best_lam = np.zeros(4)
+        for s in range(candidates.shape[1]):
+            c, lam, inside = _walk(points[i], candidates[i, s], origin, inv, neighbours)
+            if inside:
+                best_c, best_lam, best_min = c, lam, 0.0
+                found[i] = True
+                break
+            if lam.min() > best_min:
+                best_c, best_lam, best_min = c, lam, lam.min()
+        lam = np.maximum(best_lam, 0.0)
+        host[i] = best_c
+        bary[i] = lam / lam.sum()
+
+
+class PointLocator:
+    """Finds the cell of an old mesh holding each of many points."""
+
+    def __init__(self, nodes: np.ndarray, tets: np.ndarray, cell_centroid: np.ndarray,
+                 cell_neighbours: np.ndarray, n_candidates: int = 4):
+        self.origin = np.ascontiguousarray(nodes[tets[:, 0]])
+        self.inv = inverse_jacobians(nodes, tets)
+        self.neighbours = np.ascontiguousarray(cell_neighbours, dtype=np.int64)
+        self.tree = cKDTree(cell_centroid)
+        self.n_candidates = min(n_candidates, tets.shape[0])
+
+    def locate(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """host (P,), clamped barycentric coordinates (P, 4), found inside (P,) bool."""
+        points = np.ascontiguousarray(points, dtype=np.float64)
+        _, cand = self.tree.query(points, k=self.n_candidates, workers=-1)
+        cand = np.ascontiguousarray(np.atleast_2d(cand.T).T.reshape(len(points), -1), dtype=np.int64)
+        host = np.empty(len(points), np.int64)
+        bary = np.empty((len(points), 4))
+        found = np.zeros(len(points), np.bool_)
+        locate_kernel(points, cand, self.origin, self.inv, self.neighbours, host, bary, found)
+        return host, bary, found
