@@ -61,7 +61,7 @@ def test_theta_beta_mach_reference():
 
 
 def test_ramp_pressure_and_shock_angle():
-    """Second-order HLLC + Venkatakrishnan, LU-SGS to 6 orders within 800 iterations.
+    """Second-order HLLC + Venkatakrishnan (defaults), LU-SGS to 6 orders within 800 iterations.
 
     Ramp pressure (area mean over 0.4 < x < 0.9, clear of the corner's smeared shock
     foot) within 1 % of p2/p1: the post-shock state is uniform, so only the shock's

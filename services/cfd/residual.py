@@ -125,7 +125,7 @@ class SpatialOperator:
     """
 
     def __init__(self, mesh: FVMesh, free_stream: FreeStream, flux: str = "hllc",
-                 limiter: str = "venkatakrishnan", order: int = 2, venkat_k: float = 5.0,
+                 limiter: str = "venkatakrishnan", order: int = 2, venkat_k: float = 0.05,
                  limiter_length: float = 1.0):
         if order not in (1, 2):
             raise ValueError(f"[cfd] order must be 1 or 2, got {order!r}")

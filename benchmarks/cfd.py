@@ -1,0 +1,84 @@
+"""CFD solver benchmark on the standard case's mesh (half domain, t = 0 poses).
+
+Prints: cells; time per pseudo-iteration (residual + LU-SGS update) and per cell and
+iteration; the kernels' share; memory per cell (tracemalloc peak of the solver's
+arrays, the mesh included); and iterations and wall time to drop the density residual
+by 6 orders (or as far as it gets within the iteration cap). Last line: one JSON object.
+
+    /work/venv/bin/python benchmarks/cfd.py [--preset coarse] [--iterations 1500]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+import tracemalloc
+
+import numba
+import numpy as np
+
+from jettison.scenario import builtin_scenario_path, load_scenario
+from jettison.services.cfd.gas import free_stream_from_flow
+from jettison.services.cfd.mesh.generate import generate_mesh
+from jettison.services.cfd.preprocess import build_fv_mesh
+from jettison.services.cfd.residual import SpatialOperator
+from jettison.services.cfd.settings import operator_options, steady_settings
+from jettison.services.cfd.time.steady import SteadySolver
+
+
+def _timed(fn, repeats: int) -> float:
+    fn()
+    started = time.perf_counter()
+    for _ in range(repeats):
+        fn()
+    return (time.perf_counter() - started) / repeats
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--preset", default="coarse")
+    parser.add_argument("--iterations", type=int, default=1500)
+    args = parser.parse_args()
+    scenario = load_scenario(builtin_scenario_path("standard"))
+    cfd = dict(scenario.get("cfd", {}), iterations=args.iterations, report_every=50)
+    raw = generate_mesh(scenario, args.preset)
+    tracemalloc.start()
+    mesh = build_fv_mesh(raw)
+    fs = free_stream_from_flow(scenario["flow"])
+    op = SpatialOperator(mesh, fs, **operator_options(cfd))
+    solver = SteadySolver(op, steady_settings(cfd))
+    U = np.tile(fs.conservative(), (mesh.n_cells, 1))
+    solver.iterate(U, 2.0)  # compiles (or loads) every kernel, allocates the work arrays
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    cells = mesh.n_cells
+    print(f"cells {cells}  threads {numba.get_num_threads()}  cores {os.cpu_count()}  "
+          f"threading layer {numba.threading_layer()}")
+    R = solver.R
+    t_res = _timed(lambda: op.residual(U, R), 10)
+    t_iter = _timed(lambda: solver.iterate(U, 2.0), 10)
+    print(f"residual {t_res * 1e3:.1f} ms, LU-SGS + update {(t_iter - t_res) * 1e3:.1f} ms, "
+          f"iteration {t_iter * 1e3:.1f} ms = {t_iter / cells * 1e9:.0f} ns per cell")
+    print(f"memory {peak / cells:.0f} bytes per cell (tracemalloc peak, mesh + solver arrays)")
+    U = np.tile(fs.conservative(), (mesh.n_cells, 1))
+    solver = SteadySolver(op, steady_settings(cfd))
+    op.freeze_limiter = False
+    started = time.perf_counter()
+    result = solver.solve(U, progress=print)
+    wall = time.perf_counter() - started
+    reached = result.residual_drop >= 6.0
+    print(f"steady: {result.iterations} iterations, drop {result.residual_drop:.2f} orders, "
+          f"{wall:.1f} s{'' if reached else ' (6 orders not reached)'}")
+    print(json.dumps({
+        "cells": cells, "ns_per_cell_iter": round(t_iter / cells * 1e9, 1),
+        "bytes_per_cell": round(peak / cells), "iterations_to_6_orders": result.iterations if reached else None,
+        "wall_s_to_6_orders": round(wall, 2) if reached else None,
+        "residual_drop_reached": round(result.residual_drop, 2), "iterations_run": result.iterations,
+        "wall_s_run": round(wall, 2),
+    }))
+
+
+if __name__ == "__main__":
+    main()
