@@ -17,10 +17,15 @@ import numpy as np
 
 
 class Release:
+    """A release condition; `name` is the scenario's `release.kind`."""
+
     name = ""
     #: True when the margin is a function of the state alone, so bisection on the
     #: step size finds its zero; False when it is a per-step quantity.
     bisectable = True
+
+    def __init__(self, table: dict):
+        """Read the variant's keys from its scenario table (none here)."""
 
     def scheduled_time(self, event_times: dict[str, float]) -> float | None:
         """Release time once known (None: not scheduled, or state-driven)."""
@@ -57,6 +62,8 @@ class AfterEventRelease(Release):
 
 
 class NeverRelease(Release):
+    """Holds for the whole run."""
+
     name = "never"
 
 
