@@ -44,7 +44,7 @@ def test_truncated_file_is_reported_incomplete(tmp_path):
     cut.write_bytes(data[: len(data) // 2])
     report = inspect_tool.scan(cut)
     assert not report["complete"] and not inspect_tool.is_whole(report)
-    assert 0 < report["messages"] < 3008
+    assert 0 < report["messages"] < sum(1 for _ in read_messages(falling_point_run()))
     assert "NOT finished" in inspect_tool.format_report(report)
 
 
