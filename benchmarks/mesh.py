@@ -1,7 +1,8 @@
 """Mesh generation benchmark: cells, time and quality of each preset on the standard case.
 
 Runs the half domain (cfd.symmetry = ["z"]) of config/standard.toml at t = 0 poses.
-The last line of output is one JSON object (units in the key names).
+The last line of output is one JSON object (units in the key names). Wall time
+depends on the machine's load; the CPU time (all threads of this process) less so.
 
     /work/venv/bin/python benchmarks/mesh.py [--skip-fine]
 """
@@ -40,15 +41,16 @@ def main() -> None:
     presets = ["coarse", "medium"] + ([] if "--skip-fine" in sys.argv else ["fine"])
     result = {}
     for preset in presets:
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.process_time()
         mesh = generate_mesh(scenario, preset)
-        elapsed = time.perf_counter() - started
+        elapsed, cpu = time.perf_counter() - started, time.process_time() - started_cpu
         info = mesh.info
         print(f"{preset:7s} {info['cells']:8d} tets {info['nodes']:7d} nodes "
-              f"{elapsed:6.1f} s  quality min {info['quality_min']:.3f} "
+              f"{elapsed:6.1f} s (cpu {cpu:5.1f} s)  quality min {info['quality_min']:.3f} "
               f"mean {info['quality_mean']:.3f}  (<0.1: {info['quality_below_0p1']})  "
               f"gap edge {gap_edge_m(mesh) * 1000:.0f} mm  sizes {PRESETS[preset]}")
         result.update({f"{preset}_cells": info["cells"], f"{preset}_mesh_s": round(elapsed, 2),
+                       f"{preset}_mesh_cpu_s": round(cpu, 2),
                        f"{preset}_min_quality": round(info["quality_min"], 4),
                        f"{preset}_gap_edge_m": round(gap_edge_m(mesh), 4)})
     print(json.dumps(result))

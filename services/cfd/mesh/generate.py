@@ -50,8 +50,10 @@ from .topology import orient_boundary, orient_tets
 #   growth      increase of edge length per metre of distance from the nearest body
 #   h_far       largest edge length (far field)
 #
-# Measured on the standard case, half domain (2-core CPU): draft 32k tets in 1.3 s,
-# coarse 131k in 4.4 s, medium 302k in 9.5 s, fine 725k in 28 s (benchmarks/mesh.py).
+# Measured on the standard case, half domain, 2-core CPU (benchmarks/mesh.py; wall time
+# on a quiet machine, CPU time in brackets): draft 32k tets in 1.3 s, coarse 131k in
+# 4.4 s (4.3), medium 302k in 9.5 s (11.9), fine 725k in 28 s (34). Min mean-ratio
+# quality 0.20 / 0.25 / 0.30; median edge in the 0.05 m gap 42 / 31 / 26 mm.
 # `draft` is for tests and quick looks only: about one cell across the 0.05 m gap.
 PRESETS = {
     "draft": {"h_wall": 0.25, "h_gap": 0.06, "gap_factor": 0.6, "growth": 0.35, "h_far": 4.0},
