@@ -70,3 +70,30 @@ def test_fluid_volume_is_half_box_minus_half_bodies(meshed):
     excess = tet_volumes(mesh.nodes, mesh.tets).sum() - exact
     assert -1e-9 * exact <= excess <= bound
     assert bound < 1e-4 * exact  # the bound itself is small: the check has teeth
+
+
+def test_ogive_flare_and_step_profile_volume():
+    """Reference: RevolutionShape.volume() (sum of frustums, exact for the piecewise-
+    linear profile: the ogive is 32 straight stations) of a body with every segment
+    kind: ogive nose, cylinder, flare, a step down to a smaller cone (annular face).
+    Every triangle lies in the convex frustum of its face, so the mesh's body misses
+    0 .. the faceting bound (checks.py); half of it is meshed (axis in z = 0)."""
+    segments = [
+        {"kind": "ogive", "length": 1.5, "radius_end": 0.4},
+        {"kind": "cylinder", "length": 2.0, "radius": 0.4},
+        {"kind": "cone", "length": 0.5, "radius_start": 0.4, "radius_end": 0.55},
+        {"kind": "cone", "length": 1.0, "radius_start": 0.3, "radius_end": 0.25},
+    ]
+    table = {"cm_world": [2.5, 0.0, 0.0],
+             "shape": {"kind": "revolution", "nose_world": [0.0, 0.0, 0.0],
+                       "axis_world": [1.0, 0.0, 0.0], "segments": segments}}
+    scenario = {"flow": {"mach": 1.6}, "bodies": {"rocket": table},
+                "cfd": {"symmetry": ["z"], "farfield_upstream": 1.0,
+                        "farfield_downstream": 1.0, "farfield_lateral": 1.5}}
+    mesh = generate_mesh(scenario, "draft")
+    lower, upper = (np.array(mesh.info["farfield"][k]) for k in ("lower_m", "upper_m"))
+    shape = revolution_from_scenario(table["shape"], table["cm_world"])
+    exact = np.prod(upper - lower) - 0.5 * shape.volume()
+    excess = tet_volumes(mesh.nodes, mesh.tets).sum() - exact
+    bound = faceting_bound(mesh, scenario, "rocket")
+    assert -1e-9 * exact <= excess <= bound
