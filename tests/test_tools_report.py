@@ -1,0 +1,240 @@
+"""`jettison report`: the CSV, the figures' data and the HTML page against the MCAP.
+
+Tests check data, not pixels: the CSV and the figure series are compared with the
+recorded messages (and, for the falling point, with the closed-form answer), the
+outlines with the shapes' analytic planform areas, and the page is parsed.
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+from html.parser import HTMLParser
+
+import numpy as np
+import pytest
+from tools_runs import falling_point_run, short_standard_run, write_run
+
+from jettison.interface.frames import quat_to_matrix
+from jettison.interface.mcap_reader import read_messages
+from jettison.tools.report import make_report
+from jettison.tools.report.figures import all_figures, final_positions, relative_position
+from jettison.tools.report.histories import load_history, relative_acceleration
+from jettison.tools.report.render import png_bytes
+
+G = 9.80665
+
+
+def _read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    return header, {name: np.array([float(r[k]) for r in rows[1:]]) for k, name in enumerate(header)}
+
+
+def _states(path, body):
+    return {r.message["step"]: r.message for r in read_messages(path, [f"state/{body}"])}
+
+
+@pytest.fixture(scope="module")
+def falling_report(tmp_path_factory):
+    return make_report(falling_point_run(), out=tmp_path_factory.mktemp("fp-report"))
+
+
+@pytest.fixture(scope="module")
+def standard_history():
+    return load_history(short_standard_run())
+
+
+@pytest.fixture(scope="module")
+def standard_report(tmp_path_factory):
+    """The short standard case overlaid on itself: the parametric-study layout."""
+    path = short_standard_run()
+    return make_report(path, compare=[path], out=tmp_path_factory.mktemp("std-report"))
+
+
+def test_csv_equals_the_recorded_and_closed_form_falling_point(falling_report):
+    """No reference body: relative = world. At chosen steps the CSV holds the recorded
+    doubles exactly (written with repr), and they follow x = g t²/2, v = g t, a = g
+    (closed form; the participant evaluates it directly, so only rounding: 1e-12)."""
+    header, cols = _read_csv(falling_report.csv[0])
+    assert header[:3] == ["t [s]", "step", "point.dX [m]"]
+    assert "point.dVx [m/s]" in header and "point.dAx [m/s^2]" in header
+    states = _states(falling_point_run(), "point")
+    assert len(cols["t [s]"]) == len(states) == 1000
+    for i in (0, 1, 499, 999):
+        m = states[int(cols["step"][i])]
+        assert cols["t [s]"][i] == m["t"]
+        assert cols["point.dX [m]"][i] == m["position_world"][0]
+        assert cols["point.dVx [m/s]"][i] == m["velocity_world"][0]
+        assert cols["point.dAx [m/s^2]"][i] == m["acceleration_world"][0]
+    t = cols["t [s]"]
+    np.testing.assert_allclose(cols["point.dX [m]"], 0.5 * G * t**2, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(cols["point.dVx [m/s]"], G * t, rtol=1e-12)
+    np.testing.assert_allclose(cols["point.dAx [m/s^2]"], G, rtol=1e-12)
+
+
+def test_csv_relative_motion_and_mechanisms_of_the_standard_case(standard_history, standard_report):
+    """Boosters relative to the core, in the core's frame, recomputed here from the raw
+    messages with an independent rotation (R from the quaternion by scipy): equal to
+    1e-12 m (rounding of ~10 m values). Spring forces, joint reactions and clearances
+    are copies of the recorded doubles: exact."""
+    from scipy.spatial.transform import Rotation
+
+    path, run = short_standard_run(), standard_history
+    _header, cols = _read_csv(standard_report.csv[0])
+    core, right = _states(path, "core"), _states(path, "booster_right")
+    springs = {r.message["step"]: r.message for r in read_messages(path, ["springs/S3"])}
+    joints = {r.message["step"]: r.message for r in read_messages(path, ["joints/J2"])}
+    gaps = {r.message["step"]: r.message for r in read_messages(path, ["clearance/booster_right-core"])}
+    for i in (0, 150, 170, len(run.t) - 1):
+        n = int(cols["step"][i])
+        q = core[n]["orientation_wxyz"]
+        r_core = Rotation.from_quat([q[1], q[2], q[3], q[0]]).as_matrix()
+        expected = r_core.T @ (right[n]["position_world"] - core[n]["position_world"])
+        got = [cols[f"booster_right.d{a} [m]"][i] for a in "XYZ"]
+        np.testing.assert_allclose(got, expected, atol=1e-12)
+        assert cols["booster_right.r [rad/s]"][i] == right[n]["angular_velocity_body"][2]
+        assert cols["S3.force [N]"][i] == springs[n]["force"]
+        assert cols["J2.Rx_world [N]"][i] == joints[n]["reaction_force_world"][0]
+        assert cols["J2.engaged [0/1]"][i] == float(joints[n]["engaged"])
+        assert cols["booster_right-core.clearance [m]"][i] == gaps[n]["distance"]
+
+
+def test_relative_acceleration_in_a_rotating_reference_frame():
+    """Kinematics identities: a point fixed in a frame spinning at ω has zero
+    acceleration seen from that frame; a point at rest in the world, seen from a frame
+    spinning about z, moves on a circle: a_rel = -ω² r_rel (centripetal). 1e-12."""
+    omega = np.array([0.0, 0.0, 0.7])
+    q = np.array([np.cos(0.2), 0.0, 0.0, np.sin(0.2)])  # 0.4 rad about z, (w, x, y, z)
+    ref = {"position_world": np.array([1.0, 2.0, 0.0]), "velocity_world": np.array([0.3, 0.0, 0.0]),
+           "acceleration_world": np.zeros(3), "angular_velocity_world": omega,
+           "angular_acceleration_world": np.zeros(3), "orientation_wxyz": q}
+    r = np.array([2.0, -1.0, 0.0])
+    attached = {"position_world": ref["position_world"] + r,
+                "velocity_world": ref["velocity_world"] + np.cross(omega, r),
+                "acceleration_world": np.cross(omega, np.cross(omega, r))}
+    np.testing.assert_allclose(relative_acceleration(ref, attached), 0.0, atol=1e-12)
+    at_rest = {"position_world": ref["position_world"] + r, "velocity_world": np.zeros(3),
+               "acceleration_world": np.zeros(3)}
+    still_ref = {**ref, "velocity_world": np.zeros(3)}
+    c, s = np.cos(0.4), np.sin(0.4)
+    r_rel = np.array([[c, s, 0], [-s, c, 0], [0, 0, 1]]) @ r
+    np.testing.assert_allclose(relative_acceleration(still_ref, at_rest), -0.49 * r_rel, atol=1e-12)
+
+
+def _shoelace(ring):
+    x, y = ring[:, 0], ring[:, 1]
+    return 0.5 * abs(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1]))
+
+
+def test_figure_data_and_final_outlines(standard_history):
+    """The ΔX series is the relative position; the final outlines enclose the analytic
+    planform area 2∫r ds (core: cone 3 x 0.75 plus cylinder 16 x 0.75 -> 26.25 m²;
+    booster: 0.75 + 9 = 9.75 m², invariant under the booster's rotation; exact up to
+    rounding, 1e-9) and pass through the nose point p + R nose_body."""
+    run = standard_history
+    fig = relative_position([run])
+    series = {s.label: s for s in fig.panels[0].series}
+    np.testing.assert_array_equal(series["standard: booster_right"].y,
+                                  run.relative["booster_right"].position[:, 0])
+    outlines = {s.label: np.column_stack([s.x, s.y]) for s in final_positions([run]).panels[0].series}
+    assert _shoelace(outlines["standard: core"]) == pytest.approx(26.25, rel=1e-9)
+    assert _shoelace(outlines["standard: booster_right"]) == pytest.approx(9.75, rel=1e-9)
+    state = {k: v[-1] for k, v in vars(run.bodies["booster_right"]).items()}
+    nose = state["position_world"] + quat_to_matrix(state["orientation_wxyz"]) @ np.array([-5.5, 0, 0])
+    assert np.min(np.linalg.norm(outlines["standard: booster_right"] - nose[:2], axis=1)) < 1e-12
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.images, self.figure_ids, self.links = {}, [], []
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "figure":
+            self.figure_ids.append(a["id"])
+        elif tag == "img":
+            self.images[a["alt"]] = a["src"]
+        elif tag == "a":
+            self.links.append(a["href"])
+
+
+def test_overlay_page_references_every_figure(standard_history, standard_report):
+    """Two runs (the short standard case against itself) overlay: twice the series,
+    labels kept apart. The HTML parses, has one figure per PNG written, and each
+    embedded data URI decodes to exactly that PNG file's bytes."""
+    report = standard_report
+    single = relative_position([standard_history])
+    both = relative_position([standard_history, standard_history])
+    assert len(both.panels[0].series) == 2 * len(single.panels[0].series)
+    page = _Page()
+    page.feed(report.html.read_text(encoding="utf-8"))
+    assert sorted(page.figure_ids) == sorted(report.figures) == sorted(page.images)
+    for name, src in page.images.items():
+        head, data = src.split(",", 1)
+        assert head == "data:image/png;base64"
+        assert base64.b64decode(data) == report.figures[name].read_bytes()
+    assert {"relative_position", "relative_velocity", "relative_acceleration", "body_rates",
+            "spring_forces", "joint_reactions", "clearance", "final_positions"} <= set(report.figures)
+    assert [p.name for p in report.csv] == ["histories.csv", f"histories-{_label(report, 1)}.csv"]
+    assert {"histories.csv"} <= set(page.links)
+
+
+def _label(report, index):
+    return report.csv[index].name[len("histories-"):-len(".csv")]
+
+
+def _synthetic_with_loads_and_fields(path):
+    """Three steps of one moving body with loads, a surface-pressure field with
+    triangles, and a field whose arrays the report cannot read."""
+    scenario = {"run": {"name": "synthetic", "reference_body": None}, "bodies": {"b": {
+        "cm_world": [0.0, 0.0, 0.0], "orientation_wxyz": [1.0, 0.0, 0.0, 0.0]}}}
+    msgs = []
+    for n in range(3):
+        t = 0.1 * (n + 1)
+        msgs.append(("state/b", "jettison.BodyState", n, t, {
+            "body": "b", "position_world": [t, 0, 0], "orientation_wxyz": [1, 0, 0, 0],
+            "velocity_world": [1, 0, 0], "angular_velocity_world": [0, 0, 0],
+            "angular_velocity_body": [0, 0, 0], "acceleration_world": [0, 0, 0],
+            "angular_acceleration_world": [0, 0, 0]}))
+        msgs.append(("loads/b", "jettison.BodyLoads", n, t, {
+            "body": "b", "force_world": [10.0 * n, -3.0, 0.5], "moment_world": [0.0, 0.0, 2.0 * n]}))
+    points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], float)
+    msgs.append(("field/cfd/surface", "jettison.Field", 2, 0.3, {
+        "source": "cfd", "name": "surface", "kind": "surface_pressure",
+        "arrays": {"points_world_m": points, "pressure_pa": np.array([1e4, 2e4, 3e4, 4e4]),
+                   "triangles": np.array([[0, 1, 2], [1, 3, 2]], np.int32)}}))
+    msgs.append(("field/cfd/odd", "jettison.Field", 2, 0.3, {
+        "source": "cfd", "name": "odd", "kind": "slice", "arrays": {"rho": np.ones(3)}}))
+    return write_run(path, scenario, msgs), points
+
+
+def test_loads_and_pressure_fields_from_a_synthetic_run(tmp_path):
+    """No solver writes loads with fields yet: a synthetic run written by the
+    recorder's code. The force figure and CSV hold the recorded loads exactly; the
+    pressure figure's dots are the field's points and pressures; the unreadable field
+    is named in the notes, not fatal; the figures draw."""
+    path, points = _synthetic_with_loads_and_fields(tmp_path / "synthetic.mcap")
+    run = load_history(path)
+    figures, notes = all_figures([run])
+    by_name = {f.name: f for f in figures}
+    fx = by_name["aero_forces"].panels[0].series[0]
+    np.testing.assert_array_equal(fx.y, [0.0, 10.0, 20.0])
+    field = by_name["field_0_cfd_surface"].panels[0].series[0]
+    np.testing.assert_array_equal(np.column_stack([field.x, field.y]), points[:, :2])
+    np.testing.assert_array_equal(field.values, [1e4, 2e4, 3e4, 4e4])
+    assert field.triangles.shape == (2, 3)
+    assert any("cfd/odd" in n and "pressure" in n for n in notes)
+    assert png_bytes(by_name["field_0_cfd_surface"], 1)[:8] == b"\x89PNG\r\n\x1a\n"
+    report = make_report(path, out=tmp_path / "out")
+    _header, cols = _read_csv(report.csv[0])
+    np.testing.assert_array_equal(cols["b.Mz_world [N m]"], [0.0, 2.0, 4.0])
+    assert "field_0_cfd_surface" in report.figures
+
+
+def test_a_run_without_fields_says_so(falling_report):
+    """Absence is handled: no field figures, a note saying there were no field/* messages."""
+    assert not any(name.startswith("field_") for name in falling_report.figures)
+    assert any("no field/* messages" in n for n in falling_report.notes)
