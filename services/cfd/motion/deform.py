@@ -6,12 +6,17 @@ reference poses) and moves to
 T_b the rigid motion of body b (rigid.py). The weights are fixed per mesh:
     f_b = f(d_b),  f(d) = 1 for d <= r0,  1 - 3 s^2 + 2 s^3 with s = (d - r0)/(r1 - r0)
           for r0 < d < r1,  0 for d >= r1   (cubic: C1, f' = 0 at both ends),
-    lambda_b = f_b * sigma_b,  sigma_b = (f_b / d_b) / sum_c (f_c / d_c),
+    lambda_b = f_b * sigma_b,  sigma_b = (f_b / d_b) / (sum_c (f_c / d_c) + g / d_ff),
 d_b the distance from the node to body b's wall nodes (scipy cKDTree), r0 the rigid
-radius and r1 the outer radius. sigma shares the motion between bodies that are close
-to the node: between two parallel walls sigma_b = d_c / (d_b + d_c), a linear ramp
-across the gap; near one body only, sigma_b = 1, so within r0 of it the node moves
-rigidly with it. sum_b lambda_b <= 1, so no node moves further than its bodies.
+radius and r1 the outer radius; d_ff the distance to the far-field boundary (exact for
+the axis-aligned box) and g = f(d_ff) with r0 = 0 and r1 = the far-field radius. sigma
+shares the motion between what is close to the node: between two parallel walls
+sigma_b = d_c / (d_b + d_c), a linear ramp across the gap; the far field takes part
+as a body that never moves, so the motion ramps down to zero at it (the box is only
+~2 m ahead of the core's nose); near one body only, sigma_b = 1, so within r0 of it
+the node moves rigidly with it. sum_b lambda_b <= 1: no node moves further than its
+bodies. The far-field radius defaults to min(r1, d_min - r0), d_min the smallest
+body-to-far-field distance, so that no body's rigid zone reaches the far-field ramp.
 Wall nodes take their body's motion exactly, far-field nodes stay put, and nodes on a
 symmetry plane keep their coordinate normal to it (a rigid motion in the plane, such
 as the planar separation of the standard case, leaves them there anyway; a wall node
@@ -67,12 +72,16 @@ def falloff(distance: np.ndarray, radii: BlendingRadii) -> np.ndarray:
     return 1.0 - s * s * (3.0 - 2.0 * s)
 
 
-def blending_weights(distance: np.ndarray, radii: BlendingRadii) -> np.ndarray:
+def blending_weights(distance: np.ndarray, radii: BlendingRadii, farfield_distance: np.ndarray | None = None,
+                     farfield_radius_m: float | None = None) -> np.ndarray:
     """lambda (N, B) from the node-to-body distances (N, B), see the module docstring."""
     f = falloff(distance, radii)
-    scale = max(radii.outer_radius_m, 1.0)
-    share = f / np.maximum(distance, 1e-12 * scale)
+    tiny = 1e-12 * max(radii.outer_radius_m, 1.0)
+    share = f / np.maximum(distance, tiny)
     total = share.sum(axis=1, keepdims=True)
+    if farfield_distance is not None and farfield_radius_m:
+        g = falloff(farfield_distance, BlendingRadii(0.0, farfield_radius_m))
+        total = total + (g / np.maximum(farfield_distance, tiny))[:, None]
     sigma = np.divide(share, total, out=np.zeros_like(share), where=total > 0.0)
     return f * sigma
 
@@ -101,6 +110,30 @@ def _symmetry_nodes(raw: RawMesh) -> list[tuple[int, np.ndarray]]:
     return out
 
 
+def _farfield_distance(raw: RawMesh, farfield_nodes: np.ndarray) -> np.ndarray | None:
+    """Distance (N,) m of every node to the far-field boundary; None without one.
+
+    Far-field faces on a plane x_a = const (the box's faces) give the exact distance
+    |x_a - const|; any other far-field face counts by its nodes (cKDTree).
+    """
+    if farfield_nodes.size == 0:
+        return None
+    x = raw.nodes
+    chosen = [i for i, p in enumerate(raw.patches) if p.kind == "farfield"]
+    faces = raw.boundary_faces[np.isin(raw.boundary_patch, chosen)]
+    tol = PLANE_TOLERANCE * max(1.0, float(np.abs(x).max()))
+    corners = x[faces]  # (F, 3 nodes, 3)
+    planar = np.ptp(corners, axis=1) <= tol  # (F, 3 axes)
+    distance = np.full(len(x), np.inf)
+    for axis in range(3):
+        for value in np.unique(np.round(corners[planar[:, axis], 0, axis] / tol) * tol):
+            distance = np.minimum(distance, np.abs(x[:, axis] - value))
+    other = faces[~planar.any(axis=1)]
+    if other.size:
+        distance = np.minimum(distance, cKDTree(x[np.unique(other)]).query(x, k=1)[0])
+    return distance
+
+
 class RigidBlendDeformation:
     """Node positions of one mesh for any body poses, by blended rigid motions.
 
@@ -108,7 +141,8 @@ class RigidBlendDeformation:
     a few vectorised products per body.
     """
 
-    def __init__(self, raw: RawMesh, radii: BlendingRadii | None = None):
+    def __init__(self, raw: RawMesh, radii: BlendingRadii | None = None,
+                 farfield_radius_m: float | None = None):
         self.radii = radii or BlendingRadii()
         self.reference_nodes = np.ascontiguousarray(raw.nodes, dtype=np.float64)
         self.body_names = sorted({p.body for p in raw.patches if p.kind == "wall" and p.body})
@@ -119,7 +153,10 @@ class RigidBlendDeformation:
         self.farfield_nodes = _patch_nodes(raw, lambda p: p.kind == "farfield")
         self.symmetry = _symmetry_nodes(raw)
         self.distance = self._distances()
-        self.weights = blending_weights(self.distance, self.radii)
+        self.farfield_distance = _farfield_distance(raw, self.farfield_nodes)
+        self.farfield_radius_m = self._farfield_radius(farfield_radius_m)
+        self.weights = blending_weights(self.distance, self.radii, self.farfield_distance,
+                                        self.farfield_radius_m)
         self._pin_boundaries()
 
     def _distances(self) -> np.ndarray:
@@ -129,14 +166,22 @@ class RigidBlendDeformation:
             columns.append(tree.query(self.reference_nodes, k=1)[0])
         return np.stack(columns, axis=1)
 
+    def _farfield_radius(self, requested: float | None) -> float | None:
+        if self.farfield_distance is None:
+            return None
+        gap = min(float(self.farfield_distance[n].min()) for n in self.wall_nodes.values())
+        room = gap - self.radii.rigid_radius_m
+        if room <= 0.0:
+            raise CfdInputError(f"a body lies {gap:.3g} m from the far field, within the mesh motion "
+                                f"rigid_radius_m = {self.radii.rigid_radius_m} m; reduce it")
+        radius = min(self.radii.outer_radius_m, room) if requested is None else float(requested)
+        if not 0.0 < radius <= room:
+            raise CfdInputError(f"mesh motion farfield_radius_m = {requested!r} must be in (0, {room:.3g}] m "
+                                f"(body-to-far-field distance minus the rigid radius)")
+        return radius
+
     def _pin_boundaries(self) -> None:
         if self.farfield_nodes.size:
-            reach = self.distance[self.farfield_nodes].min(axis=0)
-            for name, r in zip(self.body_names, reach, strict=True):
-                if r < self.radii.outer_radius_m:
-                    raise CfdInputError(
-                        f"mesh motion outer_radius_m = {self.radii.outer_radius_m} m reaches the far "
-                        f"field ({r:.3g} m from body {name!r}); reduce it or enlarge the far field")
             self.weights[self.farfield_nodes] = 0.0
         for b, name in enumerate(self.body_names):
             nodes = self.wall_nodes[name]

@@ -27,48 +27,58 @@ def inverse_jacobians(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.linalg.inv(jac))
 
 
-@njit(cache=True, inline="always")
-def _barycentric(p, c, origin, inv):
+@njit(cache=True)
+def _barycentric(p, c, origin, inv, lam):
+    """Fill lam (4,) with p's barycentric coordinates in cell c; return the smallest's index."""
     q0, q1, q2 = p[0] - origin[c, 0], p[1] - origin[c, 1], p[2] - origin[c, 2]
-    l1 = inv[c, 0, 0] * q0 + inv[c, 0, 1] * q1 + inv[c, 0, 2] * q2
-    l2 = inv[c, 1, 0] * q0 + inv[c, 1, 1] * q1 + inv[c, 1, 2] * q2
-    l3 = inv[c, 2, 0] * q0 + inv[c, 2, 1] * q1 + inv[c, 2, 2] * q2
-    return np.array([1.0 - l1 - l2 - l3, l1, l2, l3])
+    lam[1] = inv[c, 0, 0] * q0 + inv[c, 0, 1] * q1 + inv[c, 0, 2] * q2
+    lam[2] = inv[c, 1, 0] * q0 + inv[c, 1, 1] * q1 + inv[c, 1, 2] * q2
+    lam[3] = inv[c, 2, 0] * q0 + inv[c, 2, 1] * q1 + inv[c, 2, 2] * q2
+    lam[0] = 1.0 - lam[1] - lam[2] - lam[3]
+    k = 0
+    for j in range(1, 4):
+        if lam[j] < lam[k]:
+            k = j
+    return k
 
 
 @njit(cache=True)
-def _walk(p, start, origin, inv, neighbours):
-    """(cell, barycentric, inside) where the walk from `start` ends."""
+def _walk(p, start, origin, inv, neighbours, lam):
+    """Walk from `start` toward p; lam holds the end cell's coordinates. Returns (cell, inside)."""
     c = start
-    lam = _barycentric(p, c, origin, inv)
     for _ in range(MAX_WALK):
-        k = np.argmin(lam)
+        k = _barycentric(p, c, origin, inv, lam)
         if lam[k] >= -INSIDE_TOLERANCE:
-            return c, lam, True
+            return c, True
         nb = neighbours[c, k]
         if nb < 0:
-            return c, lam, False
+            return c, False
         c = nb
-        lam = _barycentric(p, c, origin, inv)
-    return c, lam, False
+    return c, False
 
 
 @njit(cache=True, parallel=True)
 def locate_kernel(points, candidates, origin, inv, neighbours, host, bary, found):
+    """Host cell, clamped barycentric coordinates and inside flag of every point."""
     for i in prange(points.shape[0]):
+        lam = np.empty(4)
+        best = np.zeros(4)
         best_c, best_min = -1, -np.inf
-        best_lam = np.zeros(4)
         for s in range(candidates.shape[1]):
-            c, lam, inside = _walk(points[i], candidates[i, s], origin, inv, neighbours)
+            c, inside = _walk(points[i], candidates[i, s], origin, inv, neighbours, lam)
+            if inside or lam.min() > best_min:
+                best_c, best_min = c, lam.min()
+                best[:] = lam
             if inside:
-                best_c, best_lam, best_min = c, lam, 0.0
                 found[i] = True
                 break
-            if lam.min() > best_min:
-                best_c, best_lam, best_min = c, lam, lam.min()
-        lam = np.maximum(best_lam, 0.0)
+        total = 0.0
+        for k in range(4):
+            best[k] = max(best[k], 0.0)
+            total += best[k]
         host[i] = best_c
-        bary[i] = lam / lam.sum()
+        for k in range(4):
+            bary[i, k] = best[k] / total
 
 
 class PointLocator:

@@ -49,14 +49,33 @@ def vertex_lsq_gradients(U, xc, tets, offsets, cells):
                     du = w * (U[j, v] - U[c, v])
                     for x in range(3):
                         b[v, x] += du * d[x]
-        det = np.linalg.det(a)
-        if abs(det) <= 1e-300:
+        inv, ok = _inverse3(a)
+        if not ok:
             continue
-        inv = np.linalg.inv(a)
         for v in range(nv):
             for x in range(3):
                 grad[c, v, x] = inv[x, 0] * b[v, 0] + inv[x, 1] * b[v, 1] + inv[x, 2] * b[v, 2]
     return grad
+
+
+@njit(cache=True)
+def _inverse3(a):
+    """Inverse of a symmetric positive 3x3 matrix by cofactors; ok False when singular."""
+    inv = np.empty((3, 3))
+    inv[0, 0] = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+    inv[0, 1] = a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]
+    inv[0, 2] = a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]
+    inv[1, 0] = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+    inv[1, 1] = a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]
+    inv[1, 2] = a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]
+    inv[2, 0] = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+    inv[2, 1] = a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]
+    inv[2, 2] = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+    det = a[0, 0] * inv[0, 0] + a[0, 1] * inv[1, 0] + a[0, 2] * inv[2, 0]
+    trace = a[0, 0] + a[1, 1] + a[2, 2]
+    if not abs(det) > 1e-12 * trace * trace * trace:
+        return inv, False
+    return inv / det, True
 
 
 @njit(cache=True, parallel=True)

@@ -1,0 +1,103 @@
+"""ALE geometry: the discrete geometric conservation law and the face grid speeds.
+
+References: V^{n+1} - V^n = sum of the cell's signed swept volumes is an identity of
+linear node motion (motion/gcl.py docstring), so it must hold to round-off; a rigid
+translation moves every point at v, so vgn = v . n exactly; a rigid rotation keeps
+every cell's volume, and its exact normal speed (omega x r) . n is constant in time.
+"""
+
+import numpy as np
+import pytest
+
+from jettison.services.cfd.boxmesh import box_mesh
+from jettison.services.cfd.motion.gcl import AleGeometry, cell_swept_sum, gcl_defect
+from jettison.services.cfd.preprocess import build_fv_mesh
+
+# Round-off: sums of a few products of O(h) lengths, compared with O(h^3) volumes.
+ROUND_OFF = 1e-12
+
+
+@pytest.fixture(scope="module")
+def mesh():
+    return build_fv_mesh(box_mesh((6, 5, 4), lengths=(1.2, 1.0, 0.8), jitter=0.2, seed=3))
+
+
+def smooth_motion(x, amplitude, phase):
+    """A smooth non-affine displacement field (m), small enough to keep cells valid."""
+    return amplitude * np.stack([np.sin(2.0 * x[:, 1] + phase), np.cos(3.0 * x[:, 2] - phase),
+                                 np.sin(2.5 * x[:, 0] * x[:, 1] + phase)], axis=1)
+
+
+def test_gcl_identity_under_smooth_deformation(mesh):
+    """Per cell, V^{n+1} - V^n equals the signed sum of its faces' swept volumes (round-off)."""
+    ale = AleGeometry(mesh)
+    x0 = mesh.nodes
+    x1 = x0 + smooth_motion(x0, 0.02, 0.3)
+    step = ale.advance(x1, dt=1e-3, scheme="bdf1")
+    defect = gcl_defect(mesh, mesh.cell_volume, step.volume_new, step.swept)
+    change = np.abs(step.volume_new - mesh.cell_volume)
+    assert change.max() > 1e-3 * mesh.cell_volume.max()  # the motion does change volumes
+    assert np.abs(defect).max() <= ROUND_OFF * mesh.cell_volume.max()
+    # The vgn the solver gets reproduces the same swept volumes with its own areas.
+    rate = cell_swept_sum(step.face_vgn * step.mesh.face_area * 1e-3, mesh.cell_faces, mesh.cell_face_sign)
+    assert np.abs(rate - (step.volume_new - mesh.cell_volume)).max() <= ROUND_OFF * mesh.cell_volume.max()
+
+
+def test_bdf2_gcl_uniform_flow(mesh):
+    """BDF2: sum_k s vgn A dt = (3 V^{n+1} - 4 V^n + V^{n-1}) / 2 per cell (round-off)."""
+    dt = 2e-3
+    ale = AleGeometry(mesh)
+    volumes = [mesh.cell_volume]
+    steps = []
+    for n in range(1, 4):
+        step = ale.advance(mesh.nodes + smooth_motion(mesh.nodes, 0.01 * n, 0.2 * n), dt, "bdf2")
+        volumes.append(step.volume_new)
+        steps.append(step)
+    assert steps[0].scheme == "bdf1" and steps[-1].scheme == "bdf2"
+    for n in (1, 2):
+        s = steps[n]
+        lhs = cell_swept_sum(s.face_vgn * s.mesh.face_area * dt, mesh.cell_faces, mesh.cell_face_sign)
+        rhs = 0.5 * (3.0 * volumes[n + 1] - 4.0 * volumes[n] + volumes[n - 1])
+        assert np.abs(lhs - rhs).max() <= ROUND_OFF * mesh.cell_volume.max()
+
+
+def test_rigid_translation_gives_v_dot_n(mesh):
+    """Every face of a translating mesh has vgn = v . n to round-off."""
+    v = np.array([3.0, -1.5, 0.7])  # m/s
+    dt = 1e-3
+    step = AleGeometry(mesh).advance(mesh.nodes + v * dt, dt, "bdf1")
+    expected = step.mesh.face_normal @ v
+    assert np.abs(step.face_vgn - expected).max() <= 1e-9 * np.linalg.norm(v)
+
+
+def _rotation(axis, angle):
+    k = np.array(axis, float) / np.linalg.norm(axis)
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + np.sin(angle) * kx + (1 - np.cos(angle)) * kx @ kx
+
+
+def test_rigid_rotation_face_speeds(mesh):
+    """Rotation at omega about a point c: per cell zero net swept volume (round-off), and
+    vgn -> (omega x (x_f - c)) . n at first order in the step angle theta = |omega| dt.
+
+    The linear node path is the chord of the arc: the displacement differs from
+    dt omega x r by (theta/2) |omega| r dt at most, and the face normal turns by theta
+    over the step, so |vgn - exact| <= theta |omega| r_max; halving dt halves it.
+    """
+    omega = np.array([0.3, -0.5, 1.2])  # rad/s
+    centre = np.array([0.4, 0.6, 0.2])
+    r_max = np.linalg.norm(mesh.nodes - centre, axis=1).max()
+    errors = []
+    for dt in (1e-2, 5e-3):
+        theta = np.linalg.norm(omega) * dt
+        rot = _rotation(omega, theta)
+        x1 = (mesh.nodes - centre) @ rot.T + centre
+        step = AleGeometry(mesh).advance(x1, dt, "bdf1")
+        net = cell_swept_sum(step.swept, mesh.cell_faces, mesh.cell_face_sign)
+        assert np.abs(net).max() <= ROUND_OFF * mesh.cell_volume.max()
+        # Exact normal speed, constant along the rigid rotation: evaluate it at t^n.
+        exact = np.einsum("fx,fx->f", np.cross(omega, mesh.face_centroid - centre), mesh.face_normal)
+        error = np.abs(step.face_vgn - exact).max()
+        assert error <= theta * np.linalg.norm(omega) * r_max
+        errors.append(error)
+    assert errors[0] / errors[1] > 1.8  # first order in theta
