@@ -107,3 +107,35 @@ def test_reported_state_is_consistent():
     summary = solver.summary_extra()["min_clearance"]
     assert set(summary) == {"booster_right-core", "booster_left-core"}
     assert all(0.0 < v["value"] <= 0.05 + 1e-6 for v in summary.values())
+
+
+def reference_clearance(scenario: dict, booster: str, t: float) -> float:
+    """Clearance of the reference booster pose at t from the fixed core."""
+    from scipy.spatial.transform import Rotation
+
+    from jettison.interface.shapes import revolution_from_scenario
+    from jettison.services.dynamics.clearance import ClearancePair
+    bodies = scenario["bodies"]
+    pair = ClearancePair(*(revolution_from_scenario(bodies[n]["shape"], bodies[n]["cm_world"])
+                           for n in (booster, "core")))
+    x, y, psi, *_ = simulate(booster_from_scenario(scenario, booster), t)["state"]
+    pose = (np.array([x, y, 0.0]), Rotation.from_euler("z", psi).as_matrix())
+    return pair(pose, (np.asarray(bodies["core"]["cm_world"], float), np.eye(3)))
+
+
+def test_release_at_5_degrees_recontacts_in_the_hinge_phase():
+    """At a 5 deg release angle the booster tail, 0.7 m aft of the aft joint, swings
+    into the core before the joint lets go (the rigid shapes overlap: the model has no
+    contact forces). The contact event must come at the first coupling step whose
+    reference pose has clearance <= 0, and the run's minimum must match the reference
+    pose's clearance at the same time (poses agree to ~1e-5 m; clearance ~0.1 mm)."""
+    scenario, _, events, solver = dart_run("standard-angle5")
+    contacts = {e["name"]: e["t"] for e in events if e["kind"] == "contact"}
+    assert set(contacts) == {"booster_right-core", "booster_left-core"}
+    t_contact = contacts["booster_right-core"]
+    assert reference_clearance(scenario, "booster_right", t_contact) <= 0.0
+    assert reference_clearance(scenario, "booster_right", t_contact - 1e-3) > 0.0
+    minimum = solver.summary_extra()["min_clearance"]["booster_right-core"]
+    assert minimum["value"] == pytest.approx(
+        reference_clearance(scenario, "booster_right", minimum["t"]), abs=2e-4)
+    assert minimum["value"] < 0.0
