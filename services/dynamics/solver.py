@@ -217,7 +217,9 @@ class DynamicsSolver:
     def _joint_due(self, joint) -> bool:
         t = self.time
         scheduled = joint.release.scheduled_time(self.event_times)
-        if scheduled is not None and scheduled <= t + 1e-3 * self.tolerance:
+        # Within half the event tolerance it is due now: a DART step of nanoseconds would
+        # turn the joints' drift correction (error / h) into a spurious velocity.
+        if scheduled is not None and scheduled <= t + 0.5 * self.tolerance:
             return True
         margin = joint.release.margin(joint)
         return margin is not None and margin >= 0.0
