@@ -46,6 +46,8 @@ def _choice(table: dict, key: str, default: str, choices: tuple[str, ...]) -> st
 
 def operator_options(cfd: dict) -> dict:
     """Keyword arguments of SpatialOperator from [cfd]."""
+    if cfd.get("order", 2) not in (1, 2):
+        raise CfdInputError(f"[cfd] order must be 1 or 2, got {cfd['order']!r}")
     return {
         "flux": _choice(cfd, "flux", "hllc", ("hllc", "roe")),
         "limiter": _choice(cfd, "limiter", "venkatakrishnan", ("venkatakrishnan", "barth_jespersen", "none")),

@@ -1,0 +1,51 @@
+"""The `cfd steady` command: the standard scenario end to end, and [cfd] key errors."""
+
+import argparse
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from jettison.scenario import builtin_scenario_path, load_scenario
+from jettison.services.cfd.errors import CfdInputError
+from jettison.services.cfd.steady_case import add_cli, run_steady
+from jettison.services.cfd.settings import operator_options, steady_settings
+
+
+def _standard(**cfd):
+    scenario = copy.deepcopy(load_scenario(builtin_scenario_path("standard")))
+    scenario.setdefault("cfd", {}).update(cfd)
+    return scenario
+
+
+def test_run_steady_reports_whole_body_loads_on_the_half_domain():
+    """Draft mesh, a few iterations: the result has the documented keys, and the loads
+    of every body are the whole body's: on the z = 0 half domain with CMs on the plane
+    the mirror makes Fz, Mx and My vanish identically (exact, up to round-off)."""
+    lines = []
+    result = run_steady(_standard(iterations=3, report_every=1), "draft", progress=lines.append)
+    assert set(result) == {"cells", "iterations", "residual_drop", "wall_s", "mesh_s", "loads"}
+    assert result["iterations"] == 3 and any("res_rho" in line for line in lines)
+    assert set(result["loads"]) == {"core", "booster_right", "booster_left"}
+    for body in result["loads"].values():
+        force, moment = np.array(body["force"]), np.array(body["moment"])
+        assert np.all(np.isfinite(force)) and np.all(np.isfinite(moment))
+        scale = np.abs(force).max()
+        assert abs(force[2]) < 1e-10 * scale and np.abs(moment[:2]).max() < 1e-9 * scale
+    json.dumps(result)
+
+
+def test_cli_registers_cfd_steady():
+    parser = argparse.ArgumentParser()
+    add_cli(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["cfd", "steady", "some.toml", "--preset", "medium"])
+    assert args.scenario == "some.toml" and args.preset == "medium" and callable(args.func)
+
+
+@pytest.mark.parametrize("key, value", [("flux", "ausm"), ("limiter", "minmod"), ("cfl", -1.0),
+                                        ("iterations", 2.5), ("order", 3)])
+def test_bad_cfd_keys_name_the_key(key, value):
+    with pytest.raises(CfdInputError, match=key):
+        operator_options({key: value})
+        steady_settings({key: value})
