@@ -82,3 +82,18 @@ def test_after_event_release_with_delay():
     assert release_time(events, "second") == pytest.approx(0.05, abs=1e-12)
     assert result.bodies["other"].position_world[0] == pytest.approx(0.5 * G * 0.08**2, abs=1e-9)
     assert result.bodies["probe"].position_world[0] == pytest.approx(0.5 * G * 0.05**2, abs=1e-9)
+
+
+def test_after_event_on_a_spring_waits_for_its_detachment():
+    """A spring's name as an event means its detachment (not its activation): the
+    probe's spring arms at 0.01 s and ends at its stroke at t_d (closed form of
+    tests/test_dynamics_spring.py); `late` must release exactly 0.01 s after t_d."""
+    scenario = load_scenario(DATA / "dynamics_spring.toml")
+    scenario["joints"]["late"] = {
+        "kind": "spherical", "bodies": ["other", "core"], "point_world": [0.0, -2.0, 0.0],
+        "axis_world": None, "release": {"kind": "after_event", "event": "forward", "delay": 0.01}}
+    scenario["joints"]["hold_other"]["release"] = {"kind": "never"}
+    scenario["run"]["t_end"] = 0.15
+    _, events = run_to_end(DynamicsSolver(scenario), scenario)
+    (t_detach,) = [e["t"] for e in events if e["kind"] == "spring_detach"]
+    assert release_time(events, "late") == pytest.approx(t_detach + 0.01, abs=1e-12)

@@ -225,9 +225,14 @@ class DynamicsSolver:
         return margin is not None and margin >= 0.0
 
     def _record(self, found: list[dict], kind: str, name: str, bodies: list[str]) -> None:
-        """Log an event and start what waits on it (springs, thrusters)."""
+        """Log an event and start what waits on it (springs, thrusters, after_event).
+
+        The named events others wait on are a joint's release, a spring's detachment
+        and a thruster's ignition; a spring's activation is logged only."""
         t = self.time
         found.append(ev.event(t, kind, name, bodies))
+        if kind == ev.SPRING_ACTIVATE:
+            return
         self.event_times.setdefault(name, t)
         for spring in self.springs.values():
             if spring.state == INACTIVE and spring.active_on == name:

@@ -22,7 +22,7 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      a[0] * b[1] - a[1] * b[0]])
 
 
-@dataclass
+@dataclass(eq=False)  # a body is equal only to itself
 class Body:
     """One scenario body and its DART handles."""
 
