@@ -8,6 +8,8 @@
 #   entrypoint.sh, router.py
 ARG BASE=python:3.11-slim
 FROM ${BASE}
+# build.sh removes the untagged images that carry this label (earlier builds).
+LABEL org.jettison.image=service
 
 # wheels: install offline from deps/ (no index reached during the build);
 # pypi: fetch the dependencies from the package index, verifying TLS with ca.crt.

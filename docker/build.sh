@@ -75,4 +75,6 @@ fi
 
 docker build --build-arg BASE="$base" --build-arg INSTALL_FROM="$from" \
     -t "$tag" -f docker/Dockerfile "$ctx"
+# A rebuild leaves the previous image untagged: remove those, and only those.
+docker image prune --force --filter label=org.jettison.image=service >/dev/null
 echo "build: $tag from $base (dependencies from $from)"

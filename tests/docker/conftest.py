@@ -12,3 +12,10 @@ def pytest_ignore_collect(collection_path, config):
     if os.environ.get("JETTISON_DOCKER_TESTS") != "1":
         return True
     return None
+
+
+def pytest_terminal_summary(terminalreporter):
+    from docker_env import TIMINGS
+
+    for step, seconds in TIMINGS.items():
+        terminalreporter.write_line(f"docker: {step}: {seconds:.0f} s")

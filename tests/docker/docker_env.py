@@ -8,6 +8,8 @@ import os
 import shutil
 import subprocess
 import sys
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
@@ -18,6 +20,19 @@ TEST_IMAGE = "jettison:test"
 # Debian's packages: docker.io is the engine and CLI; bookworm's docker-compose is
 # compose v1 (python), trixie's is v2; neither ships docker-compose-plugin.
 DEBIAN_PACKAGES = {"dockerd": "docker.io", "docker": "docker.io", "debootstrap": "debootstrap"}
+
+
+# Seconds per provisioning step, printed at the end of the session (conftest.py).
+TIMINGS: dict[str, float] = {}
+
+
+@contextmanager
+def timed(step: str):
+    started = time.monotonic()
+    try:
+        yield
+    finally:
+        TIMINGS[step] = time.monotonic() - started
 
 
 def run(cmd: list[str], timeout: float, **kwargs) -> subprocess.CompletedProcess:
@@ -45,13 +60,15 @@ def install_missing_packages() -> None:
         missing.append("docker-compose")
     if missing:
         env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
-        run(["apt-get", "update", "-q"], timeout=300, env=env)
-        run(["apt-get", "install", "-y", "-q", *missing], timeout=600, env=env)
+        with timed(f"apt-get install {' '.join(missing)}"):
+            run(["apt-get", "update", "-q"], timeout=300, env=env)
+            run(["apt-get", "install", "-y", "-q", *missing], timeout=600, env=env)
 
 
 def start_engine() -> bool:
     """True when this call started dockerd (and so must stop it)."""
-    out = run([str(DOCKER / "engine.sh"), "start"], timeout=60).stdout.split()
+    with timed("engine start"):
+        out = run([str(DOCKER / "engine.sh"), "start"], timeout=60).stdout.split()
     return out[-1] == "started"
 
 
@@ -60,9 +77,11 @@ def stop_engine() -> None:
 
 
 def build_images() -> None:
-    run([str(DOCKER / "build-base.sh"), BASE_IMAGE], timeout=900)
-    run([str(DOCKER / "build.sh"), "--base", BASE_IMAGE, "--tag", TEST_IMAGE], timeout=900,
-        env={**os.environ, "PYTHON": sys.executable})
+    with timed("base image (build-base.sh)"):
+        run([str(DOCKER / "build-base.sh"), BASE_IMAGE], timeout=900)
+    with timed("service image (build.sh)"):
+        run([str(DOCKER / "build.sh"), "--base", BASE_IMAGE, "--tag", TEST_IMAGE], timeout=900,
+            env={**os.environ, "PYTHON": sys.executable})
 
 
 def docker_lines(*args: str) -> list[str]:

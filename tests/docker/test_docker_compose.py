@@ -40,6 +40,7 @@ from docker_env import (
     run,
     start_engine,
     stop_engine,
+    timed,
 )
 from mcap_compare import first_difference, topic_counts, values_by_topic
 
@@ -73,8 +74,9 @@ def engine():
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("launcher") / "run"
-    run([sys.executable, "-m", "jettison", "run", "--no-aero", "--quiet", "--out", str(out)],
-        timeout=RUN_TIMEOUT_S)
+    with timed("reference run (jettison run --no-aero)"):
+        run([sys.executable, "-m", "jettison", "run", "--no-aero", "--quiet", "--out", str(out)],
+            timeout=RUN_TIMEOUT_S)
     return out / "run.mcap"
 
 
@@ -165,7 +167,8 @@ def test_compose_run_equals_the_launcher_run(engine, reference, tmp_path, mode):
     `up` ends by itself, every container exits 0, the MCAP on the host equals the
     launcher's (see the module docstring), and `down` leaves no container and no
     network behind."""
-    run_ = run_all_in_compose(engine, tmp_path, mode)
+    with timed(f"compose run ({mode})"):
+        run_ = run_all_in_compose(engine, tmp_path, mode)
     assert_same_run(run_.mcap, reference, run_.run_id)
     assert run_.leftovers() == []
     assert sorted(docker_lines("network", "ls", "-q")) == engine["networks"]
