@@ -54,15 +54,16 @@ def standard_report(tmp_path_factory):
 
 
 def test_csv_equals_the_recorded_and_closed_form_falling_point(falling_report):
-    """No reference body: relative = world. At chosen steps the CSV holds the recorded
+    """No reference body: relative = world. One row per state message (the initial
+    stage's included, sorted by step). At chosen steps the CSV holds the recorded
     doubles exactly (written with repr), and they follow x = g t²/2, v = g t, a = g
     (closed form; the participant evaluates it directly, so only rounding: 1e-12)."""
     header, cols = _read_csv(falling_report.csv[0])
     assert header[:3] == ["t [s]", "step", "point.dX [m]"]
     assert "point.dVx [m/s]" in header and "point.dAx [m/s^2]" in header
     states = _states(falling_point_run(), "point")
-    assert len(cols["t [s]"]) == len(states) == 1000
-    for i in (0, 1, 499, 999):
+    assert len(cols["t [s]"]) == len(states) >= 1000  # and the initial state, if published
+    for i in (0, 1, 499, len(states) - 1):
         m = states[int(cols["step"][i])]
         assert cols["t [s]"][i] == m["t"]
         assert cols["point.dX [m]"][i] == m["position_world"][0]

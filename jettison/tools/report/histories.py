@@ -1,6 +1,7 @@
 """A run's time histories as arrays, one row per coupling step.
 
-Rows are the coupling steps n that have body states; every value is the one
+Rows are the coupling steps n that have body states, led by the initial stage
+(step -1: the states at t_start) where the run has one; every value is the one
 recorded for step n (the state at t_n+1 = t_n + dt, the loads held over the next
 step, the spring and joint states, the clearance). A key without a message at some
 step holds NaN there.
@@ -30,6 +31,7 @@ from jettison.summary import WORLD_STATE, fixed_reference
 from ..progress import Progress
 from ..runfile import check_readable, iter_decoded, read_scenario, total_messages
 
+INITIAL_STEP = -1  # the initial stage: states (and loads) at t_start, before step 0
 READ = ("state/*", "loads/*", "springs/*", "joints/*", "clearance/*", "events/*", "field/**")
 STATE_VECTORS = ("position_world", "velocity_world", "acceleration_world", "angular_velocity_world",
                  "angular_velocity_body", "angular_acceleration_world")
@@ -88,7 +90,7 @@ def _collect(path: Path, show_progress: bool) -> dict:
             events.append({"t": m["event_t"], "kind": m["kind"], "name": m["name"]})
         elif topics.matches("field/**", suffix):
             fields.append(m)
-        elif m.get("step", -1) >= 0:
+        elif m.get("step", -2) >= INITIAL_STEP:
             by_key.setdefault(suffix, {})[m["step"]] = m
         progress.update(n)
     progress.close()
