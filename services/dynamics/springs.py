@@ -46,8 +46,15 @@ class Spring:
     state: str = INACTIVE
 
     def geometry(self, bodies) -> tuple[np.ndarray, np.ndarray, float, float]:
-        """(A_world, P_world, extension r - L0, extension rate dr/dt)."""
+        """(A_world, P_world, extension r - L0, extension rate dr/dt), cached per state."""
         a, p = bodies[self.body_a], bodies[self.body_p]
+        key = (getattr(a, "version", 0), getattr(p, "version", 0))
+        cached = getattr(self, "_geometry", None)
+        if cached is None or cached[0] != key:
+            self._geometry = (key, self._geometry_now(a, p))
+        return self._geometry[1]
+
+    def _geometry_now(self, a, p) -> tuple[np.ndarray, np.ndarray, float, float]:
         anchor, point = a.point_world(self.anchor_body), p.point_world(self.point_body)
         gap = point - anchor
         r = float(np.linalg.norm(gap))

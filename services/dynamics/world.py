@@ -36,6 +36,7 @@ class Body:
     def invalidate(self) -> None:
         """Forget the cached pose and twist; call after every DART step or state reset."""
         self._cache = None
+        self.version = getattr(self, "version", 0) + 1  # lets others cache on this state
 
     def _state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         # Reading DART costs microseconds a call and a step reads each body ~100 times.
