@@ -12,7 +12,12 @@ import pytest
 from jettison.services.cfd.boxmesh import box_mesh, carve
 from jettison.services.cfd.errors import CfdInputError
 from jettison.services.cfd.mesh.raw import Patch
-from jettison.services.cfd.motion.deform import BlendingRadii, RigidBlendDeformation, blending_weights, falloff
+from jettison.services.cfd.motion.deform import (
+    BlendingRadii,
+    RigidBlendDeformation,
+    blending_weights,
+    falloff,
+)
 from jettison.services.cfd.motion.rigid import RigidMotion
 from jettison.services.cfd.motion.watch import mesh_health
 
@@ -68,7 +73,8 @@ def test_walls_rigid_far_field_fixed_symmetry_kept(cube_on_plane):
     rigid = motion.apply(raw.nodes)
     wall = deform.wall_nodes["cube"]
     assert np.abs(x[wall] - rigid[wall]).max() <= 1e-14 * 4.0
-    near = (deform.distance[:, 0] <= radii.rigid_radius_m) & (deform.farfield_distance > deform.farfield_radius_m)
+    clear = deform.farfield_distance > deform.farfield_radius_m
+    near = (deform.distance[:, 0] <= radii.rigid_radius_m) & clear
     assert near.sum() > 50
     assert np.abs(x[near] - rigid[near]).max() <= 1e-14 * 4.0
     far = deform.distance[:, 0] >= radii.outer_radius_m

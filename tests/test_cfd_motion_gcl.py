@@ -101,3 +101,36 @@ def test_rigid_rotation_face_speeds(mesh):
         assert error <= theta * np.linalg.norm(omega) * r_max
         errors.append(error)
     assert errors[0] / errors[1] > 1.8  # first order in theta
+
+
+def test_solver_keeps_a_uniform_flow_on_the_moving_mesh():
+    """With the solver's own residual (HLLC, moving-face form) and our vgn, a uniform
+    supersonic stream satisfies the BDF1 ALE update exactly:
+        V^{n+1} U - V^n U + dt R(U) = 0 in every cell (round-off),
+    because the fluxes of F(U).n over a closed cell cancel and -U sum s vgn A dt is the
+    volume change. This checks that our vgn sign and area match residual.py's."""
+    from jettison.services.cfd.gas import FreeStream, primitive_to_conservative
+    from jettison.services.cfd.mesh.raw import Patch
+    from jettison.services.cfd.residual import SpatialOperator
+
+    sides = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")
+    raw = box_mesh((6, 5, 5), jitter=0.15, seed=4, patches={s: Patch(s, "farfield") for s in sides})
+    mesh = build_fv_mesh(raw)
+    fs = FreeStream(1.2, np.array([500.0, 60.0, -30.0]), 1.0e5, 1.4, 287.0)
+    boundary = np.zeros(len(mesh.nodes), bool)
+    boundary[np.unique(raw.boundary_faces)] = True
+    dt = 1e-3
+    x1 = mesh.nodes + np.where(boundary[:, None], 0.0, smooth_motion(mesh.nodes, 0.03, 0.5))
+    step = AleGeometry(mesh).advance(x1, dt, "bdf1")
+    op = SpatialOperator(step.mesh, fs, flux="hllc", order=2)
+    op.face_vgn[:] = step.face_vgn
+    W = np.tile(fs.primitive(), (mesh.n_cells, 1))
+    U = np.empty_like(W)
+    primitive_to_conservative(W, fs.gamma, U)
+    R = np.empty_like(U)
+    op.residual(U, R)
+    defect = step.volume_new[:, None] * U - mesh.cell_volume[:, None] * U + dt * R
+    assert np.abs(step.volume_new - mesh.cell_volume).max() > 1e-3 * mesh.cell_volume.max()
+    # Round-off of sums of four face fluxes, relative to the largest face flux (a wrong
+    # vgn sign would leave 2 U dV, about 1e-2 of that scale here).
+    assert np.abs(defect).max() <= 1e-13 * dt * np.abs(op.face_flux).max()

@@ -45,9 +45,20 @@ FLUX_GEOMETRIES = ("end", "mid")
 
 
 @njit(cache=True, inline="always")
-def _area_vector(a, b, c):
-    u0, u1, u2 = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-    v0, v1, v2 = c[0] - a[0], c[1] - a[1], c[2] - a[2]
+def _area_vector(nodes, i, j, k):
+    u0, u1, u2 = nodes[j, 0] - nodes[i, 0], nodes[j, 1] - nodes[i, 1], nodes[j, 2] - nodes[i, 2]
+    v0, v1, v2 = nodes[k, 0] - nodes[i, 0], nodes[k, 1] - nodes[i, 1], nodes[k, 2] - nodes[i, 2]
+    return 0.5 * (u1 * v2 - u2 * v1), 0.5 * (u2 * v0 - u0 * v2), 0.5 * (u0 * v1 - u1 * v0)
+
+
+@njit(cache=True, inline="always")
+def _mid_area_vector(nodes0, nodes1, i, j, k):
+    u0 = 0.5 * ((nodes0[j, 0] + nodes1[j, 0]) - (nodes0[i, 0] + nodes1[i, 0]))
+    u1 = 0.5 * ((nodes0[j, 1] + nodes1[j, 1]) - (nodes0[i, 1] + nodes1[i, 1]))
+    u2 = 0.5 * ((nodes0[j, 2] + nodes1[j, 2]) - (nodes0[i, 2] + nodes1[i, 2]))
+    v0 = 0.5 * ((nodes0[k, 0] + nodes1[k, 0]) - (nodes0[i, 0] + nodes1[i, 0]))
+    v1 = 0.5 * ((nodes0[k, 1] + nodes1[k, 1]) - (nodes0[i, 1] + nodes1[i, 1]))
+    v2 = 0.5 * ((nodes0[k, 2] + nodes1[k, 2]) - (nodes0[i, 2] + nodes1[i, 2]))
     return 0.5 * (u1 * v2 - u2 * v1), 0.5 * (u2 * v0 - u0 * v2), 0.5 * (u0 * v1 - u1 * v0)
 
 
@@ -58,15 +69,13 @@ def swept_volumes(nodes0, nodes1, face_nodes):
     out = np.empty(face_nodes.shape[0])
     for f in prange(face_nodes.shape[0]):
         i, j, k = face_nodes[f, 0], face_nodes[f, 1], face_nodes[f, 2]
-        a0, b0, c0 = nodes0[i], nodes0[j], nodes0[k]
-        a1, b1, c1 = nodes1[i], nodes1[j], nodes1[k]
-        am, bm, cm = 0.5 * (a0 + a1), 0.5 * (b0 + b1), 0.5 * (c0 + c1)
-        s0 = _area_vector(a0, b0, c0)
-        sm = _area_vector(am, bm, cm)
-        s1 = _area_vector(a1, b1, c1)
+        s0 = _area_vector(nodes0, i, j, k)
+        sm = _mid_area_vector(nodes0, nodes1, i, j, k)
+        s1 = _area_vector(nodes1, i, j, k)
         total = 0.0
         for x in range(3):
-            d_mean = ((a1[x] - a0[x]) + (b1[x] - b0[x]) + (c1[x] - c0[x])) / 3.0
+            d_mean = ((nodes1[i, x] - nodes0[i, x]) + (nodes1[j, x] - nodes0[j, x])
+                      + (nodes1[k, x] - nodes0[k, x])) / 3.0
             total += d_mean * (s0[x] + 4.0 * sm[x] + s1[x]) / 6.0
         out[f] = total
     return out

@@ -34,22 +34,46 @@ def face_area_vectors(nodes, face_nodes):
     """A n per face (F, 3), m², from the ordered nodes: 0.5 (b - a) x (c - a)."""
     out = np.empty((face_nodes.shape[0], 3))
     for f in prange(face_nodes.shape[0]):
-        a, b, c = nodes[face_nodes[f, 0]], nodes[face_nodes[f, 1]], nodes[face_nodes[f, 2]]
-        u, v = b - a, c - a
-        out[f, 0] = 0.5 * (u[1] * v[2] - u[2] * v[1])
-        out[f, 1] = 0.5 * (u[2] * v[0] - u[0] * v[2])
-        out[f, 2] = 0.5 * (u[0] * v[1] - u[1] * v[0])
+        i, j, k = face_nodes[f, 0], face_nodes[f, 1], face_nodes[f, 2]
+        u0, u1, u2 = nodes[j, 0] - nodes[i, 0], nodes[j, 1] - nodes[i, 1], nodes[j, 2] - nodes[i, 2]
+        v0, v1, v2 = nodes[k, 0] - nodes[i, 0], nodes[k, 1] - nodes[i, 1], nodes[k, 2] - nodes[i, 2]
+        out[f, 0] = 0.5 * (u1 * v2 - u2 * v1)
+        out[f, 1] = 0.5 * (u2 * v0 - u0 * v2)
+        out[f, 2] = 0.5 * (u0 * v1 - u1 * v0)
+    return out
+
+
+@njit(cache=True, parallel=True)
+def mean_points(nodes, elements):
+    """Mean of each element's nodes (E, 3): tet or face centroids."""
+    out = np.zeros((elements.shape[0], 3))
+    inv = 1.0 / elements.shape[1]
+    for e in prange(elements.shape[0]):
+        for k in range(elements.shape[1]):
+            for x in range(3):
+                out[e, x] += nodes[elements[e, k], x] * inv
+    return out
+
+
+@njit(cache=True, parallel=True)
+def signed_tet_volumes(nodes, tets):
+    """V = (b - a) . ((c - a) x (d - a)) / 6 per tet (M,), m³ (as mesh/quality.py, allocation-free)."""
+    out = np.empty(tets.shape[0])
+    for t in prange(tets.shape[0]):
+        a, b, c, d = tets[t, 0], tets[t, 1], tets[t, 2], tets[t, 3]
+        u0, u1, u2 = nodes[b, 0] - nodes[a, 0], nodes[b, 1] - nodes[a, 1], nodes[b, 2] - nodes[a, 2]
+        v0, v1, v2 = nodes[c, 0] - nodes[a, 0], nodes[c, 1] - nodes[a, 1], nodes[c, 2] - nodes[a, 2]
+        w0, w1, w2 = nodes[d, 0] - nodes[a, 0], nodes[d, 1] - nodes[a, 1], nodes[d, 2] - nodes[a, 2]
+        out[t] = (u0 * (v1 * w2 - v2 * w1) - u1 * (v0 * w2 - v2 * w0) + u2 * (v0 * w1 - v1 * w0)) / 6.0
     return out
 
 
 def moved_fv_mesh(mesh: FVMesh, nodes: np.ndarray, face_nodes: np.ndarray) -> FVMesh:
     """A copy of `mesh` whose geometry (volumes, centroids, normals, areas) is at `nodes`."""
-    from ..mesh.quality import tet_volumes
-
     nodes = np.ascontiguousarray(nodes, dtype=np.float64)
     area_vec = face_area_vectors(nodes, face_nodes)
-    area = np.linalg.norm(area_vec, axis=1)
+    area = np.sqrt(np.einsum("fx,fx->f", area_vec, area_vec))
     return dataclasses.replace(
-        mesh, nodes=nodes, cell_volume=tet_volumes(nodes, mesh.tets),
-        cell_centroid=nodes[mesh.tets].mean(axis=1), face_normal=area_vec / area[:, None],
-        face_area=area, face_centroid=nodes[face_nodes].mean(axis=1))
+        mesh, nodes=nodes, cell_volume=signed_tet_volumes(nodes, mesh.tets),
+        cell_centroid=mean_points(nodes, mesh.tets), face_normal=area_vec / area[:, None],
+        face_area=area, face_centroid=mean_points(nodes, face_nodes))
