@@ -25,6 +25,7 @@ from __future__ import annotations
 import logging
 import os
 import queue
+from collections import deque
 import threading
 import time
 from collections.abc import Mapping
@@ -39,6 +40,7 @@ log = logging.getLogger("jettison.participant")
 
 READY_REPEAT_S = 0.25  # ready is repeated until the run starts: it proves the routes work
 READY_PATTERN = "participants/*/ready"
+RECENT_STEPS = 3  # messages kept per input key, to hand each step the one it is due
 # Inputs due at a step were published before the step was released: they are in flight.
 INPUT_GRACE_S = 30.0
 
@@ -92,6 +94,11 @@ class Participant:
     def setup(self, run: RunContext) -> None:
         """Called once after joining, before step 0."""
 
+    def initial_outputs(self, t: float, inputs: Inputs) -> dict[str, dict | list[dict]]:
+        """The initial stage (step -1, before step 0): outputs at t_start, e.g. the states
+        or the steady loads at t0, so that step 0 starts from them. Default: none."""
+        return {}
+
     def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict | list[dict]]:
         """Advance from t to t + dt; return {topic suffix: message body, or a list of
         them published in order (several events in one step)}."""
@@ -137,6 +144,7 @@ class ParticipantRunner:
         self.seen: set[str] = set()  # participants whose ready messages reached us
         self.started = False
         self.ended = False
+        self.recent: dict[str, deque] = {}  # the last few messages of each input key
         self._lock = threading.Lock()
 
     # -- Zenoh plumbing. Callbacks only enqueue: Zenoh calls must not block there.
@@ -193,10 +201,13 @@ class ParticipantRunner:
             self.participant.setup(self.context)
             self._announce_ready()
             status = self._loop()
-        except ParticipantError as err:
+        except Exception as err:
+            # Say why before going: the coordinator then names the cause, not just a death.
             log.error("%s: %s", self.name, err)
+            reason = f"error: {err}" if isinstance(err, ParticipantError) else (
+                f"error: {type(err).__name__}: {err}")
             self.publish(topics.leave(self.name), messages.make("jettison.ParticipantLeave",
-                                                                reason=f"error: {err}"))
+                                                                reason=reason))
             raise
         finally:
             self.participant.teardown(status)
@@ -251,8 +262,11 @@ class ParticipantRunner:
                 return None  # the coordinator leaves once the run is over: expected
             raise ParticipantError("the coordinator is gone")
         reads_it = any(topics.matches(p, item.suffix) for p in self.participant.reads)
+        is_ready = topics.matches(READY_PATTERN, item.suffix)
         if self.participant.observer and reads_it:
             self.participant.on_sample(item.suffix, item.payload)
+            if item.kind == "data" and not is_ready:
+                return None  # an observer keeps no inputs: nothing more to decode
         message = messages.decode(item.payload)
         if item.kind == "status":
             self.started = self.started or message["state"] == "running"
@@ -262,18 +276,23 @@ class ParticipantRunner:
             if message["stage"] == self.context.stage and not self.participant.observer:
                 self._run_step(message)
             return None
-        if topics.matches(READY_PATTERN, item.suffix) and message["name"] != self.name:
+        if is_ready and message["name"] != self.name:
             self.seen.add(message["name"])
         if reads_it:
             self.inputs.latest[item.suffix] = message
+            self.recent.setdefault(item.suffix, deque(maxlen=RECENT_STEPS)).append(message)
         return None
 
     def _run_step(self, command: dict) -> None:
-        self._await_inputs(command["expect"], command["step"])
+        due = self._await_inputs(command["expect"], command["step"])
         n, t, dt = command["step"], command["t"], command["dt"]
+        inputs = self._inputs_as_due(due)
         self.published_in_step = {}
         started = time.perf_counter()
-        outputs = self.participant.step(t, dt, self.inputs)
+        if n < 0:
+            outputs = self.participant.initial_outputs(t, inputs)
+        else:
+            outputs = self.participant.step(t, dt, inputs)
         compute_s = time.perf_counter() - started
         for suffix, bodies in (outputs or {}).items():
             for body in bodies if isinstance(bodies, list) else [bodies]:
@@ -299,6 +318,17 @@ class ParticipantRunner:
                 raise ParticipantError(f"step {step}: inputs {missing} never arrived") from None
             if self._handle(item) is not None:
                 raise ParticipantError(f"the run ended while step {step} waited for inputs")
+        return due
+
+    def _inputs_as_due(self, due: dict[str, int]) -> Inputs:
+        """Each due key at the step it is due from, even if a participant of the same
+        stage has already published a newer one; other keys at their latest."""
+        latest = dict(self.inputs.latest)
+        for key, step in due.items():
+            fitting = [m for m in self.recent.get(key, ()) if m["step"] <= step]
+            if fitting:
+                latest[key] = fitting[-1]
+        return Inputs(latest)
 
 
 def minimal_patterns(patterns: set[str]) -> list[str]:

@@ -170,7 +170,11 @@ class Launcher:
             coordinator.popen.wait(timeout=FAILURE_NOTICE_S)
         except subprocess.TimeoutExpired:
             pass
-        self._show_status()
+        # The coordinator's failed status may still be on its way to us.
+        deadline = time.monotonic() + 1.0
+        while (self.last_status or {}).get("state") != "failed" and time.monotonic() < deadline:
+            self._show_status()
+            time.sleep(0.05)
         reason = (self.last_status or {}).get("error") or ""
         names = ", ".join(f"{p.name} (exit {p.popen.returncode})" for p in failed)
         tail = "; ".join(f"{p.name}: {last_line(p.log_path)}" for p in failed

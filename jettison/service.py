@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import importlib
 import logging
+import os
 import signal
 from pathlib import Path
 
 from jettison.interface.participant import Participant, run_participant
 from jettison.scenario import load_scenario
 from jettison.services import BUILTIN
+
+
+RECORDER_NICENESS = 5
 
 
 class ServiceError(ValueError):
@@ -74,6 +78,9 @@ def run_service(name: str, *, scenario_path: str | None, run_id: str | None,
         return Coordinator(scenario, run_id, observers or [], listen, connect).run()
     if name == "recorder":
         from jettison.services.recorder.recorder import Recorder
+
+        # Yield the CPU to the solvers: the recorder only has to keep up, not lead.
+        os.nice(RECORDER_NICENESS)
         participant: Participant = Recorder(Path(out or f"{run_id}.mcap"))
     else:
         participant = load_class(participant_entry(name, scenario, entry))()

@@ -62,7 +62,7 @@ def build(mcap_path: Path, scenario: dict, status: str, error: str, wall_s: floa
         ref = found["states"].get(ref_name) or fixed_reference(scenario["bodies"][ref_name])
     out["bodies"] = {n: body_entry(s, ref) for n, s in sorted(found["states"].items())}
     out["t_end"] = max((s["t"] for s in found["states"].values()), default=None)
-    out["steps"] = len(found["steps"])
+    out["steps"] = len([n for n in found["steps"] if n >= 0])  # the initial stage is -1
     out["events"] = sorted(found["events"], key=lambda e: e["t"])
     out["min_clearance"] = found["clearance"]
     out["recording"] = {"complete": is_complete(mcap_path), "messages": found["count"]}

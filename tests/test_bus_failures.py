@@ -71,7 +71,7 @@ def test_killed_participant_ends_the_run(tmp_path):
 
     records = list(read_messages(out / "run.mcap"))
     steps = [r.message["step"] for r in records if r.suffix == "participants/point_mass/done"]
-    assert steps == list(range(len(steps))) and len(steps) > 10
+    assert steps == list(range(-1, len(steps) - 1)) and len(steps) > 10  # -1: initial stage
     completeness = read_metadata(out / "run.mcap")["completeness"]
     assert completeness["status"] == "failed"
     assert completeness["missing"] == "{}"

@@ -42,13 +42,14 @@ def test_run_completes_with_every_step(two_participant_run):
     assert result.status == "completed", result.error
     assert result.summary["steps"] == STEPS
     channels = by_suffix(records)
-    for suffix in ("state/point", "state/shadow", "participants/point_mass/done",
-                   "participants/follower/done"):
+    # Every step exactly once, recorded in order: nothing missing, nothing duplicated.
+    # Step -1 is the initial stage (outputs at t_start); the follower has none.
+    for suffix, first in (("state/point", -1), ("state/shadow", 0),
+                          ("participants/point_mass/done", -1), ("participants/follower/done", -1)):
         steps = [r.message["step"] for r in channels[suffix]]
-        # Every step exactly once, recorded in order: nothing missing, nothing duplicated.
-        assert steps == list(range(STEPS)), suffix
+        assert steps == list(range(first, STEPS)), suffix
     commands = [(r.message["step"], r.message["stage"]) for r in channels["coord/step"]]
-    assert commands == [(n, s) for n in range(STEPS) for s in (0, 1)]
+    assert commands == [(n, s) for n in range(-1, STEPS) for s in (0, 1)]
 
 
 def test_recorder_completeness_check_agrees(two_participant_run):
@@ -73,6 +74,8 @@ def test_no_participant_ran_ahead(two_participant_run):
             assert r.publish_time_ns >= command_ns[(n, stage)]
             if n + 1 < STEPS:
                 assert r.publish_time_ns <= command_ns[(n + 1, 0)]
+            if n == -1:
+                continue
             if stage == 0:
                 assert r.publish_time_ns <= command_ns[(n, 1)]
 
@@ -94,7 +97,7 @@ def test_follower_saw_the_same_step(two_participant_run):
     """Stage 1 of step n used stage 0's step-n output (Gauss-Seidel coupling)."""
     _, records = two_participant_run
     channels = by_suffix(records)
-    for lead, follow in zip(channels["state/point"], channels["state/shadow"], strict=True):
+    for lead, follow in zip(channels["state/point"][1:], channels["state/shadow"], strict=True):
         assert follow.message["t"] == lead.message["t"]
         np.testing.assert_array_equal(follow.message["position_world"],
                                       lead.message["position_world"] + [0.0, 1.0, 0.0])

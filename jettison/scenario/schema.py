@@ -29,7 +29,6 @@ RUN = Table({
     "reference_body": Key("str", None, doc="body whose frame relative results use"),
     "join_timeout_s": Key("float", 120.0, (positive,)),
     "step_timeout_s": Key("float", 600.0, (positive,)),
-    "liveliness_timeout_s": Key("float", 2.0, (positive,)),
 })
 
 ENVIRONMENT = Table({"gravity_world": Key("floats", ZERO3, V3)})
@@ -136,8 +135,11 @@ DYNAMICS = Table({
 })
 
 CFD = Table({
-    "preset": Key("str", "coarse", (one_of("coarse", "medium", "fine"),)),
+    "preset": Key("str", "coarse", (one_of("draft", "coarse", "medium", "fine"),)),
     "symmetry": Key("strs", []),
+    "farfield_upstream": Key("float", None, (positive,), "m ahead of the foremost nose"),
+    "farfield_downstream": Key("float", None, (positive,), "m behind the rearmost base"),
+    "farfield_lateral": Key("float", None, (positive,), "m, half-width of the box"),
 }, optional=True)
 
 SAFETY = Table({

@@ -17,10 +17,10 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from jettison.interface import topics, transport
+from jettison.interface import messages, topics, transport
 
 from .progress import Progress
-from .runfile import check_readable, iter_raw, message_counts, split_key
+from .runfile import check_readable, iter_raw, message_counts, read_scenario, split_key
 
 WAIT_MODES = ("all", "any", "none")
 
@@ -41,6 +41,7 @@ class ReplayOptions:
     wait_timeout_s: float = 30.0
     settle_s: float = 0.5  # after the wait: later subscribers' declarations arrive
     linger_s: float = 0.5  # after the last put, before the session closes
+    serve_join: bool = False  # answer coord/join like the coordinator, from the recording
     show_progress: bool = True
 
     def check(self) -> None:
@@ -57,6 +58,35 @@ class ReplayResult:
     published: dict[str, int] = field(default_factory=dict)  # new key -> messages
     wall_s: float = 0.0
     waited_s: float = 0.0
+    joined: list[str] = field(default_factory=list)  # names answered on coord/join
+
+
+class JoinDesk:
+    """Answers coord/join queries as the coordinator would, from the recorded scenario,
+    so that a participant (an observer, a monitor) can join the replayed run. Polled
+    from the replay's own thread: no Zenoh call happens inside a Zenoh callback."""
+
+    def __init__(self, session, run_id: str, scenario: dict, result: ReplayResult):
+        self.queryable = session.declare_queryable(topics.key(run_id, topics.JOIN))
+        self.run_id, self.scenario, self.result = run_id, scenario, result
+
+    def welcome(self, name: str) -> bytes:
+        run = self.scenario["run"]
+        part = self.scenario.get("participants", {}).get(name, {})
+        body = messages.make("jettison.Welcome", scenario=self.scenario, t_start=run["t_start"],
+                             t_end=run["t_end"], dt=run["coupling_dt"],
+                             stage=part.get("stage", 0), options=part.get("options", {}))
+        return messages.encode(messages.stamp(body, self.run_id, "replay", -1, 0.0))
+
+    def poll(self) -> None:
+        while (query := self.queryable.try_recv()) is not None:
+            request = messages.decode(query.payload.to_bytes()) if query.payload else {}
+            name = request.get("name", "")
+            query.reply(query.key_expr, self.welcome(name))
+            self.result.joined.append(name)
+
+    def close(self) -> None:
+        self.queryable.undeclare()
 
     @property
     def messages(self) -> int:
@@ -75,13 +105,16 @@ def recorded_topics(path: Path, patterns: tuple[str, ...]) -> list[str]:
     return sorted(t for t in names if any(topics.matches(p, split_key(t)[1]) for p in patterns))
 
 
-def wait_for_subscribers(publishers: dict, mode: str, timeout_s: float) -> float:
-    """Block until all (or any) publishers match a subscriber; returns seconds waited."""
+def wait_for_subscribers(publishers: dict, mode: str, timeout_s: float,
+                         idle=lambda: None) -> float:
+    """Block until all (or any) publishers match a subscriber; returns seconds waited.
+    `idle()` is called while waiting (the join desk answers there)."""
     started = time.monotonic()
     if mode == "none" or not publishers:
         return 0.0
     test = all if mode == "all" else any
     while not test(p.matching_status.matching for p in publishers.values()):
+        idle()
         if time.monotonic() - started > timeout_s:
             unmatched = sorted(k for k, p in publishers.items() if not p.matching_status.matching)
             raise ReplayError(f"no subscriber for {len(unmatched)} of {len(publishers)} keys "
@@ -100,30 +133,50 @@ def replay(path: str | Path, options: ReplayOptions) -> ReplayResult:
     total = sum(n for k, n in (message_counts(path) or {}).items() if k in keys) or None
     result = ReplayResult()
     with transport.open_session(options.listen, options.connect) as session:
+        desk = _join_desk(session, path, keys, options, result)
+        idle = desk.poll if desk else (lambda: None)
         publishers = {k: transport.declare_publisher(session, new_key(k, options.run_id))
                       for k in keys}
-        result.waited_s = wait_for_subscribers(publishers, options.wait, options.wait_timeout_s)
+        result.waited_s = wait_for_subscribers(publishers, options.wait, options.wait_timeout_s,
+                                               idle)
         if options.wait != "none":
-            time.sleep(options.settle_s)
+            _pause(options.settle_s, idle)
         started = time.monotonic()
         _publish_all(path, options, publishers, result, Progress("replay", total,
-                                                                 options.show_progress))
+                                                                 options.show_progress), idle)
         result.wall_s = time.monotonic() - started
-        time.sleep(options.linger_s)
+        _pause(options.linger_s, idle)
         for pub in publishers.values():
             pub.undeclare()
+        if desk:
+            desk.close()
     return result
 
 
+def _join_desk(session, path: Path, keys: list[str], options: ReplayOptions,
+               result: ReplayResult) -> JoinDesk | None:
+    if not options.serve_join:
+        return None
+    run_id = options.run_id or split_key(keys[0])[0]
+    return JoinDesk(session, run_id, read_scenario(path), result)
+
+
+def _pause(seconds: float, idle) -> None:
+    until = time.monotonic() + seconds
+    while (left := until - time.monotonic()) > 0.0:
+        idle()
+        time.sleep(min(left, 0.01))
+
+
 def _publish_all(path: Path, options: ReplayOptions, publishers: dict, result: ReplayResult,
-                 progress: Progress) -> None:
+                 progress: Progress, idle) -> None:
     started, first_log = time.monotonic(), None
     for n, rec in enumerate(iter_raw(path, options.topics), start=1):
+        idle()
         if not options.as_fast_as_possible:
             first_log = rec.log_time_ns if first_log is None else first_log
             due = started + (rec.log_time_ns - first_log) / 1e9 / options.speed
-            if (ahead := due - time.monotonic()) > 0.0:
-                time.sleep(ahead)
+            _pause(due - time.monotonic(), idle)
         publishers[rec.topic].put(rec.data)
         key = publishers[rec.topic].key_expr
         result.published[str(key)] = result.published.get(str(key), 0) + 1
@@ -140,7 +193,7 @@ def cmd_replay(args) -> int:
         run_id=args.run_id, speed=args.speed, as_fast_as_possible=args.as_fast_as_possible,
         topics=tuple(args.topics or ("**",)), connect=args.connect, listen=args.listen,
         wait=args.wait, wait_timeout_s=args.wait_timeout, settle_s=args.settle,
-        show_progress=not args.quiet)
+        serve_join=args.serve_join, show_progress=not args.quiet)
     try:
         result = replay(args.mcap, options)
     except KeyboardInterrupt:
@@ -169,6 +222,9 @@ def add_cli(subparsers) -> None:
     p.add_argument("--wait-timeout", type=float, default=30.0, help="s, give up waiting after")
     p.add_argument("--settle", type=float, default=0.5,
                    help="s, pause after the wait so that other subscribers are routed too")
+    p.add_argument("--serve-join", action="store_true",
+                   help="answer coord/join from the recorded scenario, so that a participant "
+                        "(an observer) can join the replayed run; leave out --topics coord/*")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=cmd_replay)
 

@@ -23,6 +23,8 @@ log = logging.getLogger("jettison.coordinator")
 
 STATUS_PERIOD_S = 0.5
 LEAVE_TIMEOUT_S = 10.0
+INITIAL_STEP = -1  # the initial stage: outputs at t_start (dt = 0) before step 0
+NOT_DONE = -2
 
 
 class RunFailure(RuntimeError):
@@ -101,6 +103,7 @@ class Coordinator:
             self.ledger.counts.pop(topics.STATUS, None)
             self._publish_status("running")
             self.started_s = time.monotonic()
+            self._step(INITIAL_STEP)  # everyone's outputs at t_start, before step 0
             for n in range(self.times.count):
                 self.step_index = n
                 self._step(n)
@@ -128,15 +131,15 @@ class Coordinator:
 
     # -- One coupling step: each stage in turn.
     def _step(self, n: int) -> None:
-        t, dt = self.times.t(n), self.times.dt_of(n)
+        t, dt = (self.times.t_start, 0.0) if n == INITIAL_STEP else (self.times.t(n), self.times.dt_of(n))
         for stage, names in stages_of(self.roster.stepping()):
             command = messages.make("jettison.StepCommand", dt=dt, stage=stage,
                                     expect=self.ledger.expect())
             self._put(self.step_pub, topics.STEP, command, n, t)
             deadline = time.monotonic() + self.step_timeout_s
-            while any(self.done.get(name, -1) < n for name in names):
+            while any(self.done.get(name, NOT_DONE) < n for name in names):
                 if time.monotonic() > deadline:
-                    late = [m for m in names if self.done.get(m, -1) < n]
+                    late = [m for m in names if self.done.get(m, NOT_DONE) < n]
                     raise RunFailure(f"participants {late} did not finish step {n} "
                                      f"within {self.step_timeout_s} s")
                 self._pump(0.5)

@@ -25,8 +25,11 @@ class ClosedFormPointMass(Participant):
         names = run.options.get("bodies") or [n for n, b in bodies.items() if not b["fixed"]]
         self.t0 = run.t_start
         self.g = np.asarray(run.scenario["environment"]["gravity_world"], dtype=float)
-        self.initial = {n: (np.asarray(bodies[n]["cm_world"], float),
+        self.start = {n: (np.asarray(bodies[n]["cm_world"], float),
                             np.asarray(bodies[n]["velocity_world"], float)) for n in names}
+
+    def initial_outputs(self, t: float, inputs: Inputs) -> dict[str, dict]:
+        return self.step(t, 0.0, inputs)
 
     def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict]:
         tau = t + dt - self.t0
@@ -36,4 +39,4 @@ class ClosedFormPointMass(Participant):
             orientation_wxyz=IDENTITY_WXYZ, velocity_world=v0 + self.g * tau,
             angular_velocity_world=ZERO, angular_velocity_body=ZERO,
             acceleration_world=self.g, angular_acceleration_world=ZERO)
-            for name, (x0, v0) in self.initial.items()}
+            for name, (x0, v0) in self.start.items()}
