@@ -73,7 +73,8 @@ def main() -> None:
           f"{wall:.1f} s{'' if reached else ' (6 orders not reached)'}")
     print(json.dumps({
         "cells": cells, "ns_per_cell_iter": round(t_iter / cells * 1e9, 1),
-        "bytes_per_cell": round(peak / cells), "iterations_to_6_orders": result.iterations if reached else None,
+        "bytes_per_cell": round(peak / cells),
+        "iterations_to_6_orders": result.iterations if reached else None,
         "wall_s_to_6_orders": round(wall, 2) if reached else None,
         "residual_drop_reached": round(result.residual_drop, 2), "iterations_run": result.iterations,
         "wall_s_run": round(wall, 2),

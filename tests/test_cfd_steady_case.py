@@ -9,8 +9,8 @@ import pytest
 
 from jettison.scenario import builtin_scenario_path, load_scenario
 from jettison.services.cfd.errors import CfdInputError
-from jettison.services.cfd.steady_case import add_cli, run_steady
 from jettison.services.cfd.settings import operator_options, steady_settings
+from jettison.services.cfd.steady_case import add_cli, run_steady
 
 
 def _standard(**cfd):

@@ -48,7 +48,9 @@ def _solve_ramp():
     raw = box_mesh((NX, NY, 1), (LENGTH, HEIGHT, LENGTH / NX), patches=patches, mapping=_ramp, jitter=0.1)
     mesh = build_fv_mesh(raw)
     fs = FreeStream(1.0, np.array([MACH * np.sqrt(GAMMA), 0.0, 0.0]), 1.0, GAMMA, 1.0)
-    op = SpatialOperator(mesh, fs, flux="hllc", limiter="venkatakrishnan")
+    # Unit-size domain: eps^2 = (K h / 1)^3 with K = 5 keeps the limiter off in the
+    # smooth post-shock region, so the residual converges without freezing it.
+    op = SpatialOperator(mesh, fs, flux="hllc", limiter="venkatakrishnan", venkat_k=5.0)
     U = np.tile(fs.conservative(), (mesh.n_cells, 1))
     result = SteadySolver(op, SteadySettings(max_iterations=800, cfl=100.0)).solve(U)
     return mesh, op, U, result
@@ -61,7 +63,7 @@ def test_theta_beta_mach_reference():
 
 
 def test_ramp_pressure_and_shock_angle():
-    """Second-order HLLC + Venkatakrishnan (defaults), LU-SGS to 6 orders within 800 iterations.
+    """Second-order HLLC + Venkatakrishnan (K = 5), LU-SGS to 6 orders within 800 iterations.
 
     Ramp pressure (area mean over 0.4 < x < 0.9, clear of the corner's smeared shock
     foot) within 1 % of p2/p1: the post-shock state is uniform, so only the shock's

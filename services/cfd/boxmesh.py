@@ -64,7 +64,8 @@ def box_mesh(
     nx, ny, nz = shape
     axes = [np.linspace(0.0, L, n + 1) for L, n in zip(lengths, shape, strict=True)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    logical = np.stack(np.meshgrid(*[np.arange(n + 1) for n in shape], indexing="ij"), axis=-1).reshape(-1, 3)
+    counts = [np.arange(n + 1) for n in shape]
+    logical = np.stack(np.meshgrid(*counts, indexing="ij"), axis=-1).reshape(-1, 3)
     if jitter > 0.0:
         rng = np.random.default_rng(seed)
         h = np.array(lengths) / np.array(shape)
@@ -84,7 +85,8 @@ def box_mesh(
         for end, value in enumerate((0, shape[axis])):
             on = np.all(lg[:, :, axis] == value, axis=1)
             side_index[on & (side_index < 0)] = 2 * axis + end
-    return RawMesh(nodes=nodes, tets=tets, boundary_faces=boundary, boundary_patch=side_index, patches=patch_list)
+    return RawMesh(nodes=nodes, tets=tets, boundary_faces=boundary, boundary_patch=side_index,
+                   patches=patch_list)
 
 
 def carve(raw: RawMesh, remove: np.ndarray, patch: Patch) -> RawMesh:

@@ -73,24 +73,28 @@ def _face_keys(tri: np.ndarray, n_nodes: int) -> np.ndarray:
 
 def _tet_geometry(nodes: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     p = nodes[tets]
-    signed = np.einsum("ij,ij->i", np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), p[:, 3] - p[:, 0])
-    volume = signed / 6.0
+    edges = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    volume = np.einsum("ij,ij->i", edges, p[:, 3] - p[:, 0]) / 6.0
     if np.any(volume <= 0.0):
         bad = int(np.argmin(volume))
-        raise CfdInputError(f"mesh tets must be positively oriented; tet {bad} has volume {volume[bad]:.3e}")
+        raise CfdInputError(f"mesh tets must be positively oriented; tet {bad} has volume "
+                            f"{volume[bad]:.3e} m³")
     return volume, p.mean(axis=1)
 
 
 def _match_boundary(raw: RawMesh, keys_single: np.ndarray) -> np.ndarray:
     """Patch index of each single (boundary) tet face, from RawMesh.boundary_faces."""
-    raw_keys = _face_keys(np.asarray(raw.boundary_faces), raw.nodes.shape[0]) if len(raw.boundary_faces) else np.zeros(0, np.int64)
+    raw_faces = np.asarray(raw.boundary_faces).reshape(-1, 3)
+    raw_keys = _face_keys(raw_faces, raw.nodes.shape[0])
     order = np.argsort(raw_keys)
     sorted_keys = raw_keys[order]
-    pos = np.searchsorted(sorted_keys, keys_single)
-    pos = np.minimum(pos, max(len(sorted_keys) - 1, 0))
-    found = (len(sorted_keys) > 0) & (sorted_keys[pos] == keys_single) if len(sorted_keys) else np.zeros(len(keys_single), bool)
+    if sorted_keys.size == 0:
+        raise CfdInputError("RawMesh.boundary_faces is empty; every boundary face needs a patch")
+    pos = np.minimum(np.searchsorted(sorted_keys, keys_single), sorted_keys.size - 1)
+    found = sorted_keys[pos] == keys_single
     if not np.all(found):
-        raise CfdInputError(f"{int(np.sum(~found))} boundary faces of the tets have no patch in RawMesh.boundary_faces")
+        missing = int(np.sum(~found))
+        raise CfdInputError(f"{missing} boundary faces of the tets have no patch in RawMesh.boundary_faces")
     return np.asarray(raw.boundary_patch)[order[pos]].astype(np.int64)
 
 
@@ -100,7 +104,8 @@ def build_fv_mesh(raw: RawMesh) -> FVMesh:
     tets = np.ascontiguousarray(raw.tets, dtype=np.int64)
     for patch in raw.patches:
         if patch.kind not in PATCH_KINDS:
-            raise CfdInputError(f"patch {patch.name!r} has kind {patch.kind!r}; expected one of {PATCH_KINDS}")
+            raise CfdInputError(f"patch {patch.name!r} has kind {patch.kind!r}; "
+                                f"expected one of {PATCH_KINDS}")
     volume, centroid = _tet_geometry(nodes, tets)
     n_cells = tets.shape[0]
     local = tets[:, _TET_FACES].reshape(-1, 3)  # (4M, 3), slot s = 4 c + k

@@ -12,7 +12,7 @@ Keys (all optional; see docs/numerics.md):
   residual_drop  orders of magnitude to stop at                default 6
   lusgs_omega    LU-SGS spectral-radius factor (>= 1)          default 1.0
   freeze_limiter_drop  orders after which the limiter is frozen default 3
-  freeze_limiter_stall  also freeze after N iterations gaining < 0.1 order   default 50
+  freeze_limiter_stall  also freeze after N iterations gaining < 0.1 order   default 0 (off)
   freeze_limiter_stall_drop  ... but only past this drop        default 1.5
   first_order_iterations  first-order start-up iterations     default 0
   max_change     largest relative change of rho, p per update  default 0.5
@@ -68,7 +68,7 @@ def steady_settings(cfd: dict) -> SteadySettings:
         residual_drop=_number(cfd, "residual_drop", 6.0, 0.0),
         omega=_number(cfd, "lusgs_omega", 1.0, 1.0),
         freeze_limiter_drop=_number(cfd, "freeze_limiter_drop", 3.0, 0.0),
-        freeze_limiter_stall=_number(cfd, "freeze_limiter_stall", 50, 0, integer=True),
+        freeze_limiter_stall=_number(cfd, "freeze_limiter_stall", 0, 0, integer=True),
         freeze_limiter_stall_drop=_number(cfd, "freeze_limiter_stall_drop", 1.5, 0.0),
         first_order_iterations=_number(cfd, "first_order_iterations", 0, 0, integer=True),
         max_change=_number(cfd, "max_change", 0.5, 1e-6),

@@ -56,8 +56,8 @@ class DualTimeStepper:
         s, op = self.settings, self.op
         Un = U.copy()
         R = self.inner.R
-        norm0, drop, k = None, 0.0, 0
-        for k in range(1, s.max_subiterations + 1):
+        norm0, drop, used = None, 0.0, 0
+        for used in range(1, s.max_subiterations + 1):  # noqa: B007 (reported after the loop)
             op.residual(U, R)
             Rstar, c = self._unsteady_residual(U, Un, self.previous, R)
             norm = density_residual_norm(Rstar, op.mesh.cell_volume)
@@ -69,4 +69,4 @@ class DualTimeStepper:
             self.inner.implicit_update(U, Rstar, diagonal)
         self.previous = Un
         self.time += s.dt
-        return StepStats(subiterations=k, drop=drop)
+        return StepStats(subiterations=used, drop=drop)

@@ -33,7 +33,7 @@ class SteadySettings:
     residual_drop: float = 6.0  # orders of magnitude
     omega: float = 1.0
     freeze_limiter_drop: float = 3.0
-    freeze_limiter_stall: int = 50  # iterations without 0.1-order progress; 0: never
+    freeze_limiter_stall: int = 0  # iterations without 0.1-order progress; 0: never
     freeze_limiter_stall_drop: float = 1.5  # ... counted only past this drop
     first_order_iterations: int = 0  # start-up iterations at first order
     max_change: float = 0.5  # largest relative change of rho and p per update
