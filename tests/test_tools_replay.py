@@ -9,6 +9,7 @@ is the order per key, and the set of keys and counts must match exactly.
 from __future__ import annotations
 
 import queue
+import threading
 import time
 from collections import defaultdict
 
@@ -17,7 +18,7 @@ from tools_runs import falling_point_run
 
 from jettison.interface import topics, transport
 from jettison.interface.mcap_reader import read_messages
-from jettison.interface.participant import RunContext
+from jettison.interface.participant import Participant, ParticipantRunner, RunContext
 from jettison.services.recorder.recorder import Recorder
 from jettison.tools.replay import ReplayError, ReplayOptions, replay
 from jettison.tools.runfile import iter_raw, read_metadata, read_scenario
@@ -126,3 +127,44 @@ def test_bad_options_are_refused_before_anything_is_sent():
     with pytest.raises(ReplayError, match="no subscriber"):
         replay(path, ReplayOptions(run_id="nobody-listens", wait="all", wait_timeout_s=0.3,
                                    show_progress=False))
+
+
+class _StateWatcher(Participant):
+    """An observer that keeps every state payload it is given. Like the recorder it
+    lingers after the final status: Zenoh orders per publisher, so states may still
+    be in flight when the status arrives."""
+
+    reads = ("state/*",)
+    observer = True
+    software = "test-state-watcher"
+    linger_s = 1.0
+
+    def settled(self) -> bool:
+        return False  # linger the full second
+
+    def __init__(self):
+        self.payloads: list[bytes] = []
+
+    def on_sample(self, suffix, payload):
+        self.payloads.append(payload)
+
+
+def test_a_participant_joins_and_is_driven_by_the_replay():
+    """--serve-join answers coord/join from the recorded scenario: an observer built on
+    the participant base joins the replayed run, receives every recorded state
+    payload (bytes equal, in order) and ends 'completed' when the replayed final
+    status arrives. Reference: the recorded file."""
+    path = falling_point_run()
+    endpoint = f"tcp/127.0.0.1:{transport.free_tcp_port()}"
+    watcher = _StateWatcher()
+    runner = ParticipantRunner(watcher, "watcher", NEW_ID, connect=[endpoint], listen=None,
+                               join_timeout_s=30.0)
+    exit_code = []
+    thread = threading.Thread(target=lambda: exit_code.append(runner.run()), daemon=True)
+    thread.start()
+    result = replay(path, ReplayOptions(run_id=NEW_ID, listen=[endpoint], connect=[],
+                                        wait="any", serve_join=True, as_fast_as_possible=True,
+                                        show_progress=False))
+    thread.join(timeout=20.0)
+    assert exit_code == [0] and result.joined == ["watcher"]
+    assert watcher.payloads == [r.data for r in iter_raw(path, ["state/*"])]

@@ -11,8 +11,9 @@ MIN_INTERVAL_S = 0.5  # redraw at most twice a second: cheap even in tight loops
 class Progress:
     """`Progress("replay", total)`, then `update(done)` often and `close()` once.
 
-    Silent when `enabled` is false (tests, --quiet). The line is redrawn in place
-    (carriage return) and finished with a newline by `close()`.
+    Silent when `enabled` is false (tests, --quiet). On a terminal the line is redrawn
+    in place (carriage return); into a log file only the final line is written, by
+    `close()`.
     """
 
     def __init__(self, label: str, total: int | None, enabled: bool = True):
@@ -20,11 +21,12 @@ class Progress:
         self.started = time.monotonic()
         self.last_draw = 0.0
         self.done = 0
+        self.live = sys.stderr.isatty()
 
     def update(self, done: int) -> None:
         self.done = done
         now = time.monotonic()
-        if self.enabled and now - self.last_draw >= MIN_INTERVAL_S:
+        if self.enabled and self.live and now - self.last_draw >= MIN_INTERVAL_S:
             self.last_draw = now
             self._draw(end="\r")
 

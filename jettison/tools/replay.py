@@ -60,6 +60,10 @@ class ReplayResult:
     waited_s: float = 0.0
     joined: list[str] = field(default_factory=list)  # names answered on coord/join
 
+    @property
+    def messages(self) -> int:
+        return sum(self.published.values())
+
 
 class JoinDesk:
     """Answers coord/join queries as the coordinator would, from the recorded scenario,
@@ -87,10 +91,6 @@ class JoinDesk:
 
     def close(self) -> None:
         self.queryable.undeclare()
-
-    @property
-    def messages(self) -> int:
-        return sum(self.published.values())
 
 
 def new_key(key: str, run_id: str | None) -> str:
