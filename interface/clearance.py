@@ -42,30 +42,30 @@ class SurfaceParameters:
         return self.shape.nose_body + s[:, None] * self.shape.axis_body + r[:, None] * ring
 
 
+_OFFSETS = np.linspace(-1.0, 1.0, GRID)
+_GRID_S, _GRID_PHI = (g.ravel() for g in np.meshgrid(_OFFSETS, _OFFSETS, indexing="ij"))
+
+
 def _one_way(params: SurfaceParameters, other: RevolutionShape,
-             a_to_b: tuple[np.ndarray, np.ndarray]) -> tuple[float, np.ndarray]:
+             a_to_b: tuple[np.ndarray, np.ndarray]) -> float:
     """Min of other's signed distance over params' surface; a_to_b = (R, d): p_b = R p_a + d."""
     rotation, shift = a_to_b
 
     def distance(points_a):
         return other.signed_distance(points_a @ rotation.T + shift)
 
-    d = distance(params.coarse)
-    best = np.argsort(d)[:SEEDS]
-    best_value, best_point = np.inf, None
-    for k in best:
-        s0, phi0, ds, dphi = params.s[k], params.phi[k], params.ds, params.dphi
-        for _ in range(ROUNDS):
-            s_grid, phi_grid = np.meshgrid(s0 + ds * np.linspace(-1, 1, GRID),
-                                           phi0 + dphi * np.linspace(-1, 1, GRID), indexing="ij")
-            pts = params.points(s_grid.ravel(), phi_grid.ravel())
-            dd = distance(pts)
-            i = int(np.argmin(dd))
-            s0, phi0 = np.clip(s_grid.ravel()[i], 0.0, params.shape.length), phi_grid.ravel()[i]
-            ds, dphi = ds / 2.0, dphi / 2.0
-        if dd[i] < best_value:
-            best_value, best_point = float(dd[i]), pts[i]
-    return best_value, best_point
+    best = np.argsort(distance(params.coarse))[:SEEDS]
+    s0, phi0 = params.s[best], params.phi[best]  # all seeds refined together
+    ds, dphi = params.ds, params.dphi
+    for _ in range(ROUNDS):
+        s_grid = np.clip(s0[:, None] + ds * _GRID_S, 0.0, params.shape.length)
+        phi_grid = phi0[:, None] + dphi * _GRID_PHI
+        d = distance(params.points(s_grid.ravel(), phi_grid.ravel())).reshape(s_grid.shape)
+        pick = np.argmin(d, axis=1)
+        rows = np.arange(len(s0))
+        s0, phi0, value = s_grid[rows, pick], phi_grid[rows, pick], d[rows, pick]
+        ds, dphi = ds / 2.0, dphi / 2.0
+    return float(value.min())
 
 
 class ClearancePair:
@@ -78,8 +78,7 @@ class ClearancePair:
     def __call__(self, pose_a, pose_b) -> float:
         (xa, ra), (xb, rb) = pose_a, pose_b
         # A body-frame point p_a is at p_b = Rb^T (Ra p_a + xa - xb) in B's frame.
-        value, _ = _one_way(self.params[0], self.shapes[1], (rb.T @ ra, rb.T @ (xa - xb)))
-        return value
+        return _one_way(self.params[0], self.shapes[1], (rb.T @ ra, rb.T @ (xa - xb)))
 
 
 def joined_pairs(scenario: dict) -> dict[str, tuple[str, str, ClearancePair]]:

@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 
 from jettison.interface.shapes import revolution_from_scenario
 from jettison.scenario import load_scenario
-from jettison.services.dynamics.clearance import ClearancePair
+from jettison.interface.clearance import ClearancePair
 from jettison.services.dynamics.solver import DynamicsSolver, run_to_end
 
 ROOT = Path(__file__).resolve().parents[1]

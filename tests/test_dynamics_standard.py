@@ -114,7 +114,7 @@ def reference_clearance(scenario: dict, booster: str, t: float) -> float:
     from scipy.spatial.transform import Rotation
 
     from jettison.interface.shapes import revolution_from_scenario
-    from jettison.services.dynamics.clearance import ClearancePair
+    from jettison.interface.clearance import ClearancePair
     bodies = scenario["bodies"]
     pair = ClearancePair(*(revolution_from_scenario(bodies[n]["shape"], bodies[n]["cm_world"])
                            for n in (booster, "core")))

@@ -52,7 +52,12 @@ def test_bus_does_not_change_the_answer(run):
     scenario = without_aero(load_scenario(STANDARD))
     solver = DynamicsSolver(scenario)
     recorded = [r.message for r in read_messages(run.run_dir / "run.mcap", ["state/booster_right"])]
+    initial, recorded = recorded[0], recorded[1:]
+    assert initial["step"] == -1 and initial["t"] == 0.0  # the initial stage: the t0 pose
+    np.testing.assert_array_equal(initial["position_world"],
+                                  scenario["bodies"]["booster_right"]["cm_world"])
     for n, msg in enumerate(recorded):
+        assert msg["step"] == n
         result = solver.advance(n * 1e-3, 1e-3, {})
         if n % 100 == 0 or n == len(recorded) - 1:
             np.testing.assert_array_equal(msg["position_world"],

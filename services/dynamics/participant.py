@@ -24,6 +24,9 @@ class DynamicsParticipant(Participant):
 
         self.solver = DynamicsSolver(run.scenario)
 
+    def initial_outputs(self, t: float, inputs: Inputs) -> dict[str, dict]:
+        return outputs_of(self.solver.current())
+
     def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict]:
         loads = {m["body"]: (m["force_world"], m["moment_world"])
                  for m in inputs.matching("loads/*").values()}

@@ -33,10 +33,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from jettison.interface.clearance import ClearancePair
 from jettison.interface.shapes import revolution_from_scenario
 
 from . import events as ev
-from .clearance import ClearancePair
 from .joints import build_joints
 from .reactions import constraint_wrench, split_among_joints
 from .results import BodyState, JointState, SpringState, StepResult
@@ -288,6 +288,10 @@ class DynamicsSolver:
             return {n: (np.zeros(3), np.zeros(3)) for n in self.bodies}
         return {n: ((v1[n][0] - v0[n][0]) / (t1 - t0), (v1[n][1] - v0[n][1]) / (t1 - t0))
                 for n in self.bodies}
+
+    def current(self) -> StepResult:
+        """The state now, without advancing (the initial stage publishes it at t0)."""
+        return self._result([])
 
     def _result(self, found: list[dict]) -> StepResult:
         accelerations = self._accelerations()
