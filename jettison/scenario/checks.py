@@ -71,8 +71,16 @@ def _check_links(scenario: dict, origin: Origin) -> None:
                   f"no such joint, spring or thruster; known: {sorted(events)}")
         if joint["kind"] == "revolute" and joint["axis_world"] is None:
             _fail(origin, f"joints.{name}.axis_world", None, "a revolute joint needs an axis")
+    for name, joint in scenario["joints"].items():
+        release = joint["release"]
+        if release["kind"] == "relative_angle" and release["angle_deg"] >= 180.0:
+            _fail(origin, f"joints.{name}.release.angle_deg", release["angle_deg"],
+                  "a rotation magnitude never reaches 180° or more")
     for name, spring in scenario["springs"].items():
         _check_body_names(scenario, origin, f"springs.{name}.bodies", spring["bodies"])
+        if np.allclose(spring["anchor_world"], spring["point_world"], rtol=0.0, atol=1e-9):
+            _fail(origin, f"springs.{name}.point_world", spring["point_world"],
+                  "coincides with anchor_world: the spring has no direction")
         if spring["active_on"] not in events:
             _fail(origin, f"springs.{name}.active_on", spring["active_on"],
                   f"no such joint, spring or thruster; known: {sorted(events)}")
@@ -82,6 +90,9 @@ def _check_links(scenario: dict, origin: Origin) -> None:
         if table.ndim != 2 or table.shape[1] != 2 or np.any(np.diff(table[:, 0]) <= 0):
             _fail(origin, f"thrusters.{name}.thrust_table", thruster["thrust_table"],
                   "must be rows [t, thrust] with increasing t")
+        if np.any(table[:, 1] < 0):
+            _fail(origin, f"thrusters.{name}.thrust_table", thruster["thrust_table"],
+                  "thrust must be >= 0 (reverse the direction instead)")
 
 
 def _check_participants(scenario: dict, origin: Origin) -> None:
