@@ -89,6 +89,9 @@ def main(preset: str = "coarse") -> dict:
           f"{report.now.min_quality:.3f}, predicted {report.predicted.min_quality:.3f}, "
           f"limit {report.quality_limit:.3f}")
     print(f"ALE geometry per step {geometry_s * 1e3:.1f} ms; GCL defect max {gcl_relative:.2e} of max V")
+    remesh_at = _first_remesh(scenario, deform, raw)
+    print(f"march ds = 0.001 (4.5 mm in x per step): remesh asked after s = {remesh_at:.3f} "
+          f"({4.5 * remesh_at * 100:.1f} cm in x, {1.3 * remesh_at * 100:.1f} cm in y)")
     # Remesh at the current poses, transfer from the deformed old mesh.
     old = build_fv_mesh(_moved(raw, x2))
     started = time.perf_counter()
@@ -118,7 +121,19 @@ def main(preset: str = "coarse") -> dict:
         "momentum_x_error_before_relative": summary["relative_error_before"]["momentum_x"],
         "momentum_x_error_after_relative": summary["relative_error_after"]["momentum_x"],
         "field_error_max_relative": float(field_error.max()),
+        "first_remesh_fraction_of_final_motion": remesh_at,
     }
+
+
+def _first_remesh(scenario, deform, raw, ds=0.001) -> float:
+    """Fraction s of the 1.1 s motion at which the watch first asks for a remesh."""
+    from jettison.services.cfd.motion.watch import Decision
+
+    watch = QualityWatch(raw.nodes, raw.tets)
+    for n in range(1, 1001):
+        if watch.check(deform.node_positions(motions(scenario, n * ds))).decision is not Decision.KEEP:
+            return n * ds
+    return 1.0
 
 
 def _moved(raw, nodes):

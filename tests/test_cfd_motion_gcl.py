@@ -28,9 +28,11 @@ def smooth_motion(x, amplitude, phase):
                                  np.sin(2.5 * x[:, 0] * x[:, 1] + phase)], axis=1)
 
 
-def test_gcl_identity_under_smooth_deformation(mesh):
-    """Per cell, V^{n+1} - V^n equals the signed sum of its faces' swept volumes (round-off)."""
-    ale = AleGeometry(mesh)
+@pytest.mark.parametrize("flux_geometry", ["end", "mid"])
+def test_gcl_identity_under_smooth_deformation(mesh, flux_geometry):
+    """Per cell, V^{n+1} - V^n equals the signed sum of its faces' swept volumes (round-off),
+    and so does vgn A dt with the areas of the geometry the fluxes use (t^{n+1} or t^{n+1/2})."""
+    ale = AleGeometry(mesh, flux_geometry=flux_geometry)
     x0 = mesh.nodes
     x1 = x0 + smooth_motion(x0, 0.02, 0.3)
     step = ale.advance(x1, dt=1e-3, scheme="bdf1")
@@ -134,3 +136,18 @@ def test_solver_keeps_a_uniform_flow_on_the_moving_mesh():
     # Round-off of sums of four face fluxes, relative to the largest face flux (a wrong
     # vgn sign would leave 2 U dV, about 1e-2 of that scale here).
     assert np.abs(defect).max() <= 1e-13 * dt * np.abs(op.face_flux).max()
+
+
+def test_bad_ale_inputs_are_named(mesh):
+    from jettison.services.cfd.errors import CfdInputError
+
+    with pytest.raises(CfdInputError, match="flux_geometry"):
+        AleGeometry(mesh, flux_geometry="start")
+    ale = AleGeometry(mesh)
+    ale.advance(mesh.nodes, 1e-3, "bdf2")
+    with pytest.raises(CfdInputError, match="constant dt"):
+        ale.advance(mesh.nodes, 2e-3, "bdf2")
+    with pytest.raises(CfdInputError, match="dt"):
+        ale.advance(mesh.nodes, 0.0, "bdf1")
+    with pytest.raises(CfdInputError, match="scheme"):
+        ale.advance(mesh.nodes, 1e-3, "rk4")

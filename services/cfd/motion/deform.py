@@ -48,7 +48,10 @@ from ..errors import CfdInputError
 from ..mesh.raw import RawMesh
 from .rigid import RigidMotion
 
-PLANE_TOLERANCE = 1e-9  # m: a symmetry patch's nodes lie on a plane to this spread
+PLANE_TOLERANCE = 1e-9  # relative: a symmetry patch's nodes lie on a plane to this spread
+# m: how far a body's motion may move its wall nodes off a symmetry plane (numerical
+# noise of the dynamics, far below any cell size) before the half domain is refused.
+SYMMETRY_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -152,6 +155,8 @@ class RigidBlendDeformation:
                            for b in self.body_names}
         self.farfield_nodes = _patch_nodes(raw, lambda p: p.kind == "farfield")
         self.symmetry = _symmetry_nodes(raw)
+        self.walls_on_planes = {(axis, name): np.intersect1d(nodes, self.wall_nodes[name])
+                                for axis, nodes in self.symmetry for name in self.body_names}
         self.distance = self._distances()
         self.farfield_distance = _farfield_distance(raw, self.farfield_nodes)
         self.farfield_radius_m = self._farfield_radius(farfield_radius_m)
@@ -203,15 +208,15 @@ class RigidBlendDeformation:
         return moved
 
     def _keep_symmetry(self, moved: np.ndarray, motions: dict[str, RigidMotion]) -> None:
+        """Symmetry nodes keep their plane coordinate; refuse bodies that leave the plane."""
         x = self.reference_nodes
-        scale = max(1.0, float(np.abs(x).max()))
         for axis, nodes in self.symmetry:
             for name, motion in motions.items():
-                on_wall = np.intersect1d(nodes, self.wall_nodes[name], assume_unique=True)
+                on_wall = self.walls_on_planes[(axis, name)]
                 if on_wall.size == 0:
                     continue
                 off = np.abs(motion.apply(x[on_wall])[:, axis] - x[on_wall, axis]).max()
-                if off > 1e-9 * scale:
+                if off > SYMMETRY_TOLERANCE:
                     raise CfdInputError(f"body {name!r} moves {off:.3g} m off the symmetry plane "
                                         f"{'xyz'[axis]} = {x[on_wall[0], axis]:.6g} m; "
                                         f"this motion needs the full domain (cfd.symmetry = [])")

@@ -139,6 +139,8 @@ class AleGeometry:
 
     def advance(self, nodes_new: np.ndarray, dt: float, scheme: str = "bdf2") -> AleStep:
         """Geometry and vgn for the step to `nodes_new` (N, 3) m over dt s; then t^{n+1} is now."""
+        if scheme not in SCHEMES:
+            raise CfdInputError(f"ALE time scheme {scheme!r} is not one of {SCHEMES}")
         if not dt > 0.0:
             raise CfdInputError(f"ALE step dt must be > 0 s, got {dt!r}")
         if scheme == "bdf2" and self.dt is not None and abs(dt - self.dt) > 1e-12 * dt:
