@@ -90,7 +90,7 @@ BAD_CASES = [
     ("negative stroke", "extends = 'BASE'\n[springs.S1]\nstroke = -0.1\n",
      "springs.S1.stroke", "-0.1"),
     ("coincident spring points", "extends = 'BASE'\n[springs.S2]\nanchor_world = [9.0, 0.8, -0.25]\n",
-     "springs.S2.point_world", "no direction"),
+     "springs.S2.anchor_world", "no direction"),
     ("release angle of 180", "extends = 'BASE'\n[joints.J2.release]\nangle_deg = 180.0\n",
      "joints.J2.release.angle_deg", "180"),
     ("singular inertia", "extends = 'BASE'\n[bodies.booster_left]\n"

@@ -79,8 +79,8 @@ def _check_links(scenario: dict, origin: Origin) -> None:
     for name, spring in scenario["springs"].items():
         _check_body_names(scenario, origin, f"springs.{name}.bodies", spring["bodies"])
         if np.allclose(spring["anchor_world"], spring["point_world"], rtol=0.0, atol=1e-9):
-            _fail(origin, f"springs.{name}.point_world", spring["point_world"],
-                  "coincides with anchor_world: the spring has no direction")
+            _fail(origin, f"springs.{name}.anchor_world", spring["anchor_world"],
+                  "coincides with point_world: the spring has no direction")
         if spring["active_on"] not in events:
             _fail(origin, f"springs.{name}.active_on", spring["active_on"],
                   f"no such joint, spring or thruster; known: {sorted(events)}")
