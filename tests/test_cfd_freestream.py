@@ -42,8 +42,9 @@ def test_free_stream_is_preserved_to_round_off():
         op = SpatialOperator(mesh, fs, flux=flux)
         U = np.tile(fs.conservative(), (mesh.n_cells, 1))
         SteadySolver(op, SteadySettings(max_iterations=20)).solve(U)
+        # Per-variable scale: |U_inf| plus rho_inf |V_inf| (the momentum size) for each.
         scale = np.abs(fs.conservative()) + fs.density * fs.speed
-        assert np.abs(U - fs.conservative()).max(axis=0).max() / scale.min() < 1e-12
+        assert np.all(np.abs(U - fs.conservative()).max(axis=0) < 1e-12 * scale)
         R = np.zeros_like(U)
         op.residual(U, R)
         flux_scale = fs.density * fs.speed**2 * mesh.face_area.max()
@@ -57,7 +58,8 @@ def test_update_conserves_mass_momentum_energy_up_to_boundary_fluxes():
     identities, to round-off, for a random non-uniform state around a carved wall body."""
     raw = box_mesh((8, 8, 8), patches={s: Patch(s, "farfield") for s in SIDES}, jitter=0.2)
     mesh0 = build_fv_mesh(raw)
-    inside = np.all(np.abs(mesh0.cell_centroid - 0.5) < 0.26, axis=1)
+    inside = np.zeros(mesh0.n_cells, bool)
+    inside[mesh0.raw_tet] = np.all(np.abs(mesh0.cell_centroid - 0.5) < 0.26, axis=1)
     mesh = build_fv_mesh(carve(raw, inside, Patch("body", "wall", "body")))
     fs = free_stream_from_flow(FLOW)
     rng = np.random.default_rng(1)

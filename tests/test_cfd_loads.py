@@ -20,11 +20,14 @@ def _box_with_hole(half=False):
         patches["zmin"] = Patch("zmin", "symmetry")
         lengths = (1.0, 1.0, 0.5)
     raw = box_mesh((8, 8, 8 if not half else 4), lengths, patches=patches, jitter=0.2, seed=5)
-    c = build_fv_mesh(raw).cell_centroid
+    full = build_fv_mesh(raw)
+    c = full.cell_centroid
     hole = (np.abs(c[:, 0] - 0.5) < 0.26) & (np.abs(c[:, 1] - 0.5) < 0.26)
     hole &= (c[:, 2] < 0.26) if half else (np.abs(c[:, 2] - 0.5) < 0.26)
-    centroid = (c[hole] * build_fv_mesh(raw).cell_volume[hole, None]).sum(axis=0)
-    raw = carve(raw, hole, Patch("body", "wall", "body"))
+    centroid = (c[hole] * full.cell_volume[hole, None]).sum(axis=0)
+    hole_raw = np.zeros(full.n_cells, bool)
+    hole_raw[full.raw_tet[hole]] = True
+    raw = carve(raw, hole_raw, Patch("body", "wall", "body"))
     if half:
         raw.symmetry_planes = ("z",)
     mesh = build_fv_mesh(raw)

@@ -49,6 +49,7 @@ class FVMesh:
     cell_neighbours: np.ndarray  # (M, 4) int64, -1 across a boundary face
     patches: list[Patch]
     symmetry_planes: tuple[str, ...]
+    raw_tet: np.ndarray  # (M,) int64, the RawMesh tet of each cell
 
     @property
     def n_cells(self) -> int:
@@ -98,8 +99,14 @@ def _match_boundary(raw: RawMesh, keys_single: np.ndarray) -> np.ndarray:
     return np.asarray(raw.boundary_patch)[order[pos]].astype(np.int64)
 
 
-def build_fv_mesh(raw: RawMesh) -> FVMesh:
-    """Faces, owner/neighbour, normals, areas, volumes, centroids and patches of a RawMesh."""
+def build_fv_mesh(raw: RawMesh, order_along: np.ndarray | None = None) -> FVMesh:
+    """Faces, owner/neighbour, normals, areas, volumes, centroids and patches of a RawMesh.
+
+    Cells are renumbered by the projection of their centroids on `order_along` (default
+    the x axis; pass the free-stream direction), faces by their owner cell: neighbours
+    then sit close in memory (cache locality) and the streamwise LU-SGS sweep walks the
+    arrays in order. `raw_tet[c]` is the RawMesh tet of cell c.
+    """
     nodes = np.ascontiguousarray(raw.nodes, dtype=np.float64)
     tets = np.ascontiguousarray(raw.tets, dtype=np.int64)
     for patch in raw.patches:
@@ -107,6 +114,9 @@ def build_fv_mesh(raw: RawMesh) -> FVMesh:
             raise CfdInputError(f"patch {patch.name!r} has kind {patch.kind!r}; "
                                 f"expected one of {PATCH_KINDS}")
     volume, centroid = _tet_geometry(nodes, tets)
+    direction = np.array([1.0, 0.0, 0.0]) if order_along is None else np.asarray(order_along, float)
+    raw_tet = np.argsort(centroid @ direction, kind="stable")
+    tets, volume, centroid = tets[raw_tet], volume[raw_tet], centroid[raw_tet]
     n_cells = tets.shape[0]
     local = tets[:, _TET_FACES].reshape(-1, 3)  # (4M, 3), slot s = 4 c + k
     keys = _face_keys(local, nodes.shape[0])
@@ -120,8 +130,17 @@ def build_fv_mesh(raw: RawMesh) -> FVMesh:
     paired[first] = True
     paired[first + 1] = True
     singles = np.nonzero(~paired)[0]
-    slot_owner = np.concatenate([order[first], order[singles]])
-    slot_neigh = np.concatenate([order[first + 1], np.full(len(singles), -1)])
+    # The lower cell owns an interior face; faces sorted by owner, interior ones first.
+    a, b = order[first], order[first + 1]
+    low, high = np.minimum(a, b), np.maximum(a, b)
+    by_owner = np.argsort(low, kind="stable")
+    low, high = low[by_owner], high[by_owner]
+    single_slots = order[singles]
+    by_owner_b = np.argsort(single_slots, kind="stable")
+    single_slots = single_slots[by_owner_b]
+    single_keys = ks[singles][by_owner_b]
+    slot_owner = np.concatenate([low, single_slots])
+    slot_neigh = np.concatenate([high, np.full(len(singles), -1)])
     n_interior = len(first)
     n_faces = len(slot_owner)
     face_of_slot = np.empty(4 * n_cells, np.int64)
@@ -137,7 +156,7 @@ def build_fv_mesh(raw: RawMesh) -> FVMesh:
     flip = np.einsum("ij,ij->i", normal, face_centroid - centroid[owner]) < 0.0
     normal[flip] *= -1.0
     patch = np.full(n_faces, -1, np.int64)
-    patch[n_interior:] = _match_boundary(raw, ks[singles])
+    patch[n_interior:] = _match_boundary(raw, single_keys)
     codes = np.array([KIND_CODES[p.kind] for p in raw.patches] + [-1], np.int64)
     kind = codes[patch]
     cell_faces = face_of_slot.reshape(n_cells, 4)
@@ -150,5 +169,5 @@ def build_fv_mesh(raw: RawMesh) -> FVMesh:
         face_owner=owner, face_neighbour=neighbour, face_normal=normal, face_area=area,
         face_centroid=face_centroid, face_kind=kind, face_patch=patch, n_interior=n_interior,
         cell_faces=cell_faces, cell_face_sign=sign, cell_neighbours=other,
-        patches=list(raw.patches), symmetry_planes=tuple(raw.symmetry_planes),
+        patches=list(raw.patches), symmetry_planes=tuple(raw.symmetry_planes), raw_tet=raw_tet,
     )

@@ -27,7 +27,8 @@ from .time.steady import SteadySettings
 
 def _number(table: dict, key: str, default: float, minimum: float | None = None,
             integer: bool = False) -> float:
-    value = table.get(key, default)
+    value = table.get(key)
+    value = default if value is None else value
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise CfdInputError(f"[cfd] {key} must be a number, got {value!r}")
     if integer and int(value) != value:
@@ -38,7 +39,8 @@ def _number(table: dict, key: str, default: float, minimum: float | None = None,
 
 
 def _choice(table: dict, key: str, default: str, choices: tuple[str, ...]) -> str:
-    value = table.get(key, default)
+    value = table.get(key)
+    value = default if value is None else value
     if value not in choices:
         raise CfdInputError(f"[cfd] {key} = {value!r} is unknown; choose one of {list(choices)}")
     return value
@@ -46,7 +48,7 @@ def _choice(table: dict, key: str, default: str, choices: tuple[str, ...]) -> st
 
 def operator_options(cfd: dict) -> dict:
     """Keyword arguments of SpatialOperator from [cfd]."""
-    if cfd.get("order", 2) not in (1, 2):
+    if cfd.get("order") not in (None, 1, 2):
         raise CfdInputError(f"[cfd] order must be 1 or 2, got {cfd['order']!r}")
     return {
         "flux": _choice(cfd, "flux", "hllc", ("hllc", "roe")),

@@ -32,8 +32,8 @@ def solve_steady_on_mesh(scenario: dict, raw_mesh, progress=print) -> dict:
     """Converge the steady flow on a given RawMesh; the run_steady result without mesh_s."""
     cfd = scenario.get("cfd", {})
     started = time.perf_counter()
-    mesh = build_fv_mesh(raw_mesh)
     free_stream = free_stream_from_flow(scenario["flow"])
+    mesh = build_fv_mesh(raw_mesh, order_along=free_stream.velocity_world)
     op = SpatialOperator(mesh, free_stream, **operator_options(cfd))
     U = np.tile(free_stream.conservative(), (mesh.n_cells, 1))
     result = SteadySolver(op, steady_settings(cfd)).solve(U, progress=progress)
