@@ -9,7 +9,6 @@ key and a None key mean the same.
 from jettison.scenario.spec import Key, non_negative, one_of, positive
 
 
-
 def _first_or_second(value) -> str | None:
     return None if value in (1, 2) else "must be 1 or 2"
 
