@@ -44,6 +44,7 @@ READ = ("state/*", "loads/*", "events/*")
 BODY_COLOR = {"r": 0.75, "g": 0.75, "b": 0.8, "a": 1.0}
 FORCE_COLOR = {"r": 0.9, "g": 0.2, "b": 0.1, "a": 1.0}
 MOMENT_COLOR = {"r": 0.1, "g": 0.3, "b": 0.9, "a": 1.0}
+UNUSED_PRIMITIVES = ("cubes", "spheres", "cylinders", "lines", "texts", "models")
 IDENTITY = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
 CHANNELS = {"/tf": "foxglove.FrameTransform", "/bodies": "foxglove.SceneUpdate",
             "/loads": "foxglove.SceneUpdate", "/events": "foxglove.Log"}
@@ -98,9 +99,11 @@ def body_entities(scenario: dict, t: float, n_around: int) -> list[dict]:
 
 def _entity(t: float, frame: str, entity_id: str, frame_locked: bool, triangles=(),
             arrows=()) -> dict:
-    return {"timestamp": stamp(t), "frame_id": frame, "id": entity_id,
-            "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": frame_locked, "metadata": [],
-            "arrows": list(arrows), "triangles": list(triangles)}
+    entity = {"timestamp": stamp(t), "frame_id": frame, "id": entity_id,
+              "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": frame_locked, "metadata": []}
+    entity.update({kind: [] for kind in UNUSED_PRIMITIVES})  # viewers may expect every list
+    entity.update(arrows=list(arrows), triangles=list(triangles))
+    return entity
 
 
 def rotation_from_x(direction) -> dict:

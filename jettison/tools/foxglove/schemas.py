@@ -70,7 +70,10 @@ def scene_entity() -> dict:
         "timestamp": time_(), "frame_id": {"type": "string"}, "id": {"type": "string"},
         "lifetime": duration(), "frame_locked": {"type": "boolean"},
         "metadata": _array(key_value), "arrows": _array(arrow()),
-        "triangles": _array(triangle_list())},
+        "triangles": _array(triangle_list()),
+        # Written empty: described only as lists of objects.
+        **{kind: _array({"type": "object"}) for kind in
+           ("cubes", "spheres", "cylinders", "lines", "texts", "models")}},
         required=["timestamp", "frame_id", "id", "lifetime", "frame_locked"])
 
 
