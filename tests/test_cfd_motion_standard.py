@@ -9,7 +9,6 @@ them to round-off).
 """
 
 import tomllib
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -17,13 +16,13 @@ import pytest
 
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.motion.deform import RigidBlendDeformation
+from jettison.services.cfd.motion.moving_mesh import MovingMesh
 from jettison.services.cfd.motion.rigid import RigidMotion
-from jettison.services.cfd.motion.watch import Decision, QualityWatch, mesh_health
-from jettison.services.cfd.preprocess import build_fv_mesh
-from jettison.services.cfd.remesh.transfer import transfer_solution
+from jettison.services.cfd.motion.watch import Decision, mesh_health
 
 ROOT = Path(__file__).resolve().parents[1]
 BOOSTERS = {"booster_right": 1.0, "booster_left": -1.0}
+DT = 1e-3  # s, the coupling step
 
 
 @pytest.fixture(scope="module")
@@ -31,25 +30,28 @@ def scenario():
     return tomllib.loads((ROOT / "config" / "standard.toml").read_text())
 
 
-@pytest.fixture(scope="module")
-def raw(scenario):
-    return generate_mesh(scenario, "draft")
-
-
-def separation(scenario, s):
-    """A fraction s of the boosters' planar motion at 1.1 s: 4.5 m in x, 1.3 m out, 8 deg yaw."""
-    out = {}
+def separation_poses(scenario, s):
+    """A fraction s of the boosters' planar motion at 1.1 s: 4.5 m aft, 1.3 m out, 8 deg
+    yaw (outward). Poses: (CM world, quaternion (w, x, y, z))."""
+    poses = {}
     for name, side in BOOSTERS.items():
         c0 = np.array(scenario["bodies"][name]["cm_world"], float)
-        yaw = np.radians(8.0 * s) * side
-        rot = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
-        out[name] = RigidMotion(rot, c0, c0 + np.array([4.5 * s, 1.3 * s * side, 0.0]))
-    return out
+        half_yaw = 0.5 * np.radians(8.0 * s) * side
+        poses[name] = (c0 + np.array([4.5 * s, 1.3 * s * side, 0.0]),
+                       np.array([np.cos(half_yaw), 0.0, 0.0, np.sin(half_yaw)]))
+    return poses
 
 
-def test_boosters_rigid_core_and_far_field_fixed(scenario, raw):
+@pytest.fixture(scope="module")
+def moving(scenario):
+    return MovingMesh(lambda poses: generate_mesh(scenario, "draft", poses), separation_poses(scenario, 0.0))
+
+
+def test_boosters_rigid_core_and_far_field_fixed(scenario, moving):
+    raw = moving.raw
     deform = RigidBlendDeformation(raw)
-    motion = separation(scenario, 0.002)
+    poses0, poses1 = separation_poses(scenario, 0.0), separation_poses(scenario, 0.002)
+    motion = {name: RigidMotion.from_poses(poses0[name], poses1[name]) for name in BOOSTERS}
     x = deform.node_positions(motion)
     for name, m in motion.items():
         wall = deform.wall_nodes[name]
@@ -61,33 +63,34 @@ def test_boosters_rigid_core_and_far_field_fixed(scenario, raw):
     assert mesh_health(x, raw.tets).inverted == 0
 
 
-def test_watch_asks_before_any_bad_mesh_then_remesh_conserves(scenario, raw):
-    """March the separation linearly in time until the watch asks for a remesh; every
-    mesh used up to then is good. Then regenerate at those poses and transfer."""
-    deform = RigidBlendDeformation(raw)
-    watch = QualityWatch(raw.nodes, raw.tets)
+def test_run_until_remesh_then_restart(scenario, moving):
+    """March the separation linearly in time until the watch asks for a remesh (every
+    mesh used is good, and the next one would not be); then remesh at those poses:
+    the transfer keeps the totals, and the new mesh starts undeformed at them."""
     ds = 0.002
+    raw0 = moving.raw
     for n in range(1, 200):
-        x = deform.node_positions(separation(scenario, n * ds))
-        report = watch.check(x)
-        assert report.decision is not Decision.REMESH_BEFORE
-        assert report.now.good(watch.quality_limit)
-        if report.decision is Decision.REMESH_AFTER:
+        step = moving.advance(separation_poses(scenario, n * ds), DT)
+        assert step.decision is not Decision.REMESH_BEFORE
+        assert step.watch.now.good(moving.watch.quality_limit)
+        if step.decision is Decision.REMESH_AFTER:
             break
-    assert report.decision is Decision.REMESH_AFTER
-    next_mesh = mesh_health(deform.node_positions(separation(scenario, (n + 1) * ds)), raw.tets)
-    assert not next_mesh.good(watch.quality_limit)  # linear motion: the prediction was right
-    old = build_fv_mesh(replace(raw, nodes=x))
-    poses = {}
-    for name, m in separation(scenario, n * ds).items():
-        yaw = np.arctan2(m.rotation[1, 0], m.rotation[0, 0])
-        poses[name] = (m.cm_world, np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]))
-    new = build_fv_mesh(generate_mesh(scenario, "draft", poses=poses))
-    xc = old.cell_centroid
+    assert step.decision is Decision.REMESH_AFTER and step.ale.scheme == "bdf2"
+    poses_next = separation_poses(scenario, (n + 1) * ds)
+    next_nodes = moving.deformation.node_positions(moving.motions(poses_next))
+    assert not mesh_health(next_nodes, raw0.tets).good(moving.watch.quality_limit)
+
+    xc = step.ale.mesh.cell_centroid
     rho = 0.0757 * (1.0 + 0.2 * np.tanh(xc[:, 0] - 10.0))
     U_old = np.column_stack([rho, rho * 473.2, 0 * rho, 0 * rho, 4728.9 / 0.4 + 0.5 * rho * 473.2**2])
-    U, report = transfer_solution(old, U_old, new)
+    U, report = moving.remesh(U_old)
+    assert moving.remeshes == 1 and moving.raw is not raw0
+    assert U.shape == (moving.mesh.n_cells, 5)
     assert np.abs(report.relative_error_after).max() <= 1e-12
     assert np.all(U[:, 0] >= rho.min() * (1 - 1e-12)) and np.all(U[:, 0] <= rho.max() * (1 + 1e-12))
     # The two wall facetings differ by O(h^2 / R): the domain volumes agree closely.
     assert abs(report.volume_new_m3 / report.volume_old_m3 - 1.0) < 1e-4
+    # Restart: the same poses leave the new mesh as generated; its first step is BDF1.
+    again = moving.advance(separation_poses(scenario, n * ds), DT)
+    assert np.array_equal(moving.ale.nodes, moving.raw.nodes) and again.ale.scheme == "bdf1"
+    assert np.abs(again.ale.face_vgn).max() == 0.0

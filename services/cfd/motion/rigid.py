@@ -43,11 +43,15 @@ class RigidMotion:
         """From two (cm_world (3,), quaternion (w, x, y, z)) poses of the same body."""
         (c0, q0), (c1, q1) = reference_pose, current_pose
         r0, r1 = quaternion_to_matrix(q0), quaternion_to_matrix(q1)
-        return cls(r1 @ r0.T, np.asarray(c0, float), np.asarray(c1, float))
+        # An unchanged orientation gives exactly no rotation (r1 r0^T is I only to round-off).
+        rotation = np.eye(3) if np.array_equal(np.asarray(q0), np.asarray(q1)) else r1 @ r0.T
+        return cls(rotation, np.asarray(c0, float), np.asarray(c1, float))
 
     def apply(self, points_world: np.ndarray) -> np.ndarray:
         """Reference positions (P, 3) m -> current positions (P, 3) m, world."""
-        return (points_world - self.cm_reference_world) @ self.rotation.T + self.cm_world
+        return points_world + self.displacement(points_world)
 
     def displacement(self, points_world: np.ndarray) -> np.ndarray:
-        return self.apply(points_world) - points_world
+        """T(x) - x = (R - I)(x - c_ref) + (c_now - c_ref): exactly 0 for an unchanged pose."""
+        r = points_world - self.cm_reference_world
+        return (r @ self.rotation.T - r) + (self.cm_world - self.cm_reference_world)
