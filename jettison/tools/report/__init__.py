@@ -9,6 +9,7 @@ compared run). matplotlib is imported only when the command runs.
 from __future__ import annotations
 
 import re
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -61,6 +62,11 @@ def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Pat
 
 
 def cmd_report(args) -> int:
+    try:
+        import matplotlib  # noqa: F401  (the optional extra `report`)
+    except ImportError:
+        print("jettison report needs matplotlib: pip install 'jettison[report]'", file=sys.stderr)
+        return 2
     result = make_report(args.mcap, args.compare or [], args.out, show_progress=not args.quiet)
     for note in result.notes:
         print(f"  left out: {note}")
