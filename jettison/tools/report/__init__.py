@@ -28,10 +28,25 @@ def _csv_name(index: int, label: str) -> str:
         f"histories-{re.sub(r'[^A-Za-z0-9_.-]+', '_', label)}.csv"
 
 
-def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Path | None = None,
-                show_progress: bool = False) -> ReportResult:
+def recording_state(path: Path) -> str:
+    """'complete', or what is wrong with the recording (from inspect's two checks)."""
+    import json
+
     from jettison.interface.mcap_reader import is_complete
 
+    from ..runfile import read_metadata
+
+    if not is_complete(path):
+        return "NO: the file was not finished (recorder killed?)"
+    record = read_metadata(path).get("completeness")
+    if record is None or record.get("expected_known") != "True":
+        return "unknown: no final count from the coordinator"
+    missing = json.loads(record.get("missing", "{}"))
+    return f"NO: {sum(missing.values())} messages missing" if missing else "complete"
+
+
+def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Path | None = None,
+                show_progress: bool = False) -> ReportResult:
     from ..progress import Progress
     from .figures import all_figures
     from .histories import load_history, unique_labels
@@ -56,7 +71,7 @@ def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Pat
         drawn.append((figure, png))
         progress.update(k)
     progress.close()
-    page = build_page(runs, drawn, result.notes, csv_names, [is_complete(p) for p in paths])
+    page = build_page(runs, drawn, result.notes, csv_names, [recording_state(p) for p in paths])
     result.html.write_text(page, encoding="utf-8")
     return result
 

@@ -14,15 +14,15 @@ figure{margin:1.5em 0}img{max-width:100%}figcaption{font-size:0.9em;color:#444}
 .note{color:#666;font-size:0.85em}"""
 
 
-def _runs_table(runs: list[RunHistory], csv_names: list[str], complete: list[bool]) -> str:
+def _runs_table(runs: list[RunHistory], csv_names: list[str], recording: list[str]) -> str:
     rows = "".join(
         f"<tr><td>{escape(r.label)}</td><td>{escape(str(r.path))}</td>"
         f"<td>{len(r.t)}</td><td>{(r.t[-1] if len(r.t) else float('nan')):.4f}</td>"
         f"<td>{escape(r.reference_body or 'world')}</td>"
-        f"<td>{'yes' if ok else 'NO'}</td><td><a href=\"{escape(c)}\">{escape(c)}</a></td></tr>"
-        for r, c, ok in zip(runs, csv_names, complete, strict=False))
+        f"<td>{escape(state)}</td><td><a href=\"{escape(c)}\">{escape(c)}</a></td></tr>"
+        for r, c, state in zip(runs, csv_names, recording, strict=True))
     return ("<table><tr><th>run</th><th>file</th><th>steps</th><th>final t [s]</th>"
-            "<th>reference</th><th>recording complete</th><th>time histories</th></tr>"
+            "<th>reference</th><th>recording</th><th>time histories</th></tr>"
             f"{rows}</table>")
 
 
@@ -44,7 +44,7 @@ def _figure_html(figure: Figure, png: bytes) -> str:
 
 
 def build_page(runs: list[RunHistory], figures: list[tuple[Figure, bytes]], notes: list[str],
-               csv_names: list[str], complete: list[bool]) -> str:
+               csv_names: list[str], recording: list[str]) -> str:
     title = "jettison report: " + ", ".join(r.label for r in runs)
     contents = "".join(f"<li><a href=\"#{escape(f.name)}\">{escape(f.title)}</a></li>"
                        for f, _png in figures)
@@ -52,7 +52,7 @@ def build_page(runs: list[RunHistory], figures: list[tuple[Figure, bytes]], note
     return "\n".join([
         "<!DOCTYPE html>", "<html lang=\"en\"><head><meta charset=\"utf-8\">",
         f"<title>{escape(title)}</title><style>{STYLE}</style></head><body>",
-        f"<h1>{escape(title)}</h1>", "<h2>Runs</h2>", _runs_table(runs, csv_names, complete),
+        f"<h1>{escape(title)}</h1>", "<h2>Runs</h2>", _runs_table(runs, csv_names, recording),
         "<h2>Events</h2>", _events_table(runs), "<h2>Figures</h2>", f"<ol>{contents}</ol>",
         *(_figure_html(f, png) for f, png in figures),
         "<h2>Left out</h2>" if notes else "", f"<ul class=\"note\">{notes_html}</ul>" if notes else "",
