@@ -63,6 +63,7 @@ def test_boosters_rigid_core_and_far_field_fixed(scenario, moving):
     assert mesh_health(x, raw.tets).inverted == 0
 
 
+@pytest.mark.slow  # two gmsh meshes and, on a cold Numba cache, the transfer kernels: ~20 s
 def test_run_until_remesh_then_restart(scenario, moving):
     """March the separation linearly in time until the watch asks for a remesh (every
     mesh used is good, and the next one would not be); then remesh at those poses:
