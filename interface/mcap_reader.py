@@ -9,11 +9,14 @@ Works on a file whose writer died before finishing (the reader then scans it).
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from mcap.reader import make_reader
+from mcap.records import Channel, Message, Metadata
+from mcap.stream_reader import StreamReader
 
 from . import topics
 from .codec import unpack
@@ -35,27 +38,75 @@ def _suffix_of(key: str) -> str:
     return parts[2] if len(parts) == 3 and parts[0] == topics.ROOT else key
 
 
+def _messages_until_damage(f, on_damage) -> Iterator[tuple[str, object]]:
+    """(topic, Message record) in file order by a linear scan; at a damaged record (the
+    cut end of a file whose writer was killed) stop and tell `on_damage` why. The
+    recorder writes in arrival order, i.e. log-time order."""
+    channels: dict[int, str] = {}
+    try:
+        for record in StreamReader(f, skip_magic=False).records:
+            if isinstance(record, Channel):
+                channels[record.id] = record.topic
+            elif isinstance(record, Message):
+                yield channels[record.channel_id], record
+    except Exception as err:  # mcap raises several types for a cut record
+        on_damage(err)
+
+
+def iter_records(f, on_damage=None) -> Iterator[tuple[str, object]]:
+    """(topic, message record) in log-time order: indexed when the file was finished,
+    by a scan up to the damage when its writer died."""
+    try:
+        summary = make_reader(f).get_summary()
+    except Exception:  # a truncated file has no readable footer
+        summary = None
+    f.seek(0)
+    if summary is None:
+        yield from _messages_until_damage(f, on_damage or warn_damage)
+        return
+    for _schema, channel, msg in make_reader(f).iter_messages(log_time_order=True):
+        yield channel.topic, msg
+
+
+def warn_damage(err: Exception) -> None:
+    print(f"warning: the file ends in a damaged record ({type(err).__name__}); "
+          "read up to there", file=sys.stderr)
+
+
 def read_messages(path: str | Path, topics_: Sequence[str] | None = None,
-                  start_t: float | None = None, end_t: float | None = None) -> Iterator[Record]:
+                  start_t: float | None = None, end_t: float | None = None,
+                  on_damage=None) -> Iterator[Record]:
     """Messages in log-time order; `topics_` are suffix patterns (`state/*`, `**`);
-    start_t/end_t filter on the simulation time `t` of each message."""
+    start_t/end_t filter on the simulation time `t` of each message. A file whose
+    writer died is read up to its damaged tail (`on_damage(err)` is told)."""
     with open(path, "rb") as f:
-        reader = make_reader(f)
-        for _schema, channel, msg in reader.iter_messages(log_time_order=True):
-            suffix = _suffix_of(channel.topic)
+        for topic, msg in iter_records(f, on_damage):
+            suffix = _suffix_of(topic)
             if topics_ is not None and not any(topics.matches(p, suffix) for p in topics_):
                 continue
             message = unpack(msg.data)
             t = message.get("t", 0.0)
             if (start_t is not None and t < start_t) or (end_t is not None and t > end_t):
                 continue
-            yield Record(channel.topic, suffix, msg.log_time, msg.publish_time, msg.sequence,
+            yield Record(topic, suffix, msg.log_time, msg.publish_time, msg.sequence,
                          msg.data, message)
 
 
 def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:
+    """Metadata records by name, from the index or, in a file cut short, by a scan."""
     with open(path, "rb") as f:
-        return {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
+        try:
+            return {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
+        except Exception:  # no summary: scan the records up to the damage
+            f.seek(0)
+            out = {}
+            try:
+                for record in StreamReader(f, skip_magic=False).records:
+                    if isinstance(record, Metadata):
+                        out[record.name] = dict(record.metadata)
+            except Exception:  # the damaged tail: keep what was read before it
+                pass
+            return out
 
 
 def read_scenario(path: str | Path) -> dict:

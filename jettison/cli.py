@@ -64,6 +64,10 @@ def cmd_service(args) -> int:
 LAZY_COMMANDS = {
     "cfd": "jettison.services.cfd.steady_case:add_cli",
     "aero-table": "jettison.services.aero_table.build:add_cli",
+    "inspect": "jettison.tools.inspect:add_cli",
+    "replay": "jettison.tools.replay:add_cli",
+    "report": "jettison.tools.report:add_cli",
+    "export-foxglove": "jettison.tools.foxglove:add_cli",
 }
 
 

@@ -7,16 +7,14 @@ file here; the ones that need values use jettison.interface.mcap_reader.
 from __future__ import annotations
 
 import json
-import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from mcap.reader import make_reader
-from mcap.records import Channel, Message, Metadata
-from mcap.stream_reader import StreamReader
 
 from jettison.interface import codec, topics
+from jettison.interface.mcap_reader import iter_records, read_metadata, warn_damage
 
 
 class RunFileError(ValueError):
@@ -72,46 +70,12 @@ def total_messages(path: str | Path, suffix_patterns: Sequence[str] = ("**",)) -
                if any(topics.matches(p, split_key(key)[1]) for p in suffix_patterns))
 
 
-def _messages_until_damage(f, on_damage) -> Iterator[tuple[str, object]]:
-    """(topic, Message record) in file order by a linear scan of the records; at a
-    damaged record (the cut end of a file whose writer was killed) stop and tell
-    `on_damage` why. The recorder writes in arrival order, i.e. log-time order."""
-    channels: dict[int, str] = {}
-    try:
-        for record in StreamReader(f, skip_magic=False).records:
-            if isinstance(record, Channel):
-                channels[record.id] = record.topic
-            elif isinstance(record, Message):
-                yield channels[record.channel_id], record
-    except Exception as err:  # mcap raises several types for a cut record
-        on_damage(err)
-
-
-def _messages(f, on_damage) -> Iterator[tuple[str, object]]:
-    """(topic, message) in log-time order: indexed when the file is finished, else by scan."""
-    try:
-        summary = make_reader(f).get_summary()
-    except Exception:
-        summary = None
-    f.seek(0)
-    if summary is None:
-        yield from _messages_until_damage(f, on_damage)
-        return
-    for _schema, channel, msg in make_reader(f).iter_messages(log_time_order=True):
-        yield channel.topic, msg
-
-
-def warn_damage(err: Exception) -> None:
-    print(f"warning: the file ends in a damaged record ({type(err).__name__}); "
-          "read up to there", file=sys.stderr)
-
-
 def iter_raw(path: str | Path, suffix_patterns: Sequence[str] | None = None,
              on_damage=warn_damage) -> Iterator[RawRecord]:
     """Records in log-time order, their payload bytes exactly as recorded. A file cut
     short is read up to its damaged tail (`on_damage(err)` is told)."""
     with open(path, "rb") as f:
-        for topic, msg in _messages(f, on_damage):
+        for topic, msg in iter_records(f, on_damage):
             _run_id, suffix = split_key(topic)
             if suffix_patterns is not None and not any(
                     topics.matches(p, suffix) for p in suffix_patterns):
@@ -124,27 +88,6 @@ def iter_decoded(path: str | Path, suffix_patterns: Sequence[str] | None = None,
     """(suffix, decoded message) in log-time order, also from a file cut short."""
     for rec in iter_raw(path, suffix_patterns, on_damage):
         yield rec.suffix, codec.unpack(rec.data)
-
-
-def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:
-    """Metadata records by name, from the index or, in a file cut short, by a scan."""
-    with open(path, "rb") as f:
-        try:
-            return {m.name: dict(m.metadata) for m in make_reader(f).iter_metadata()}
-        except Exception:  # no summary: scan the records up to the damage
-            f.seek(0)
-            return _metadata_by_scan(f)
-
-
-def _metadata_by_scan(f) -> dict[str, dict[str, str]]:
-    out = {}
-    try:
-        for record in StreamReader(f, skip_magic=False).records:
-            if isinstance(record, Metadata):
-                out[record.name] = dict(record.metadata)
-    except Exception:  # the damaged tail: keep what was read before it
-        pass
-    return out
 
 
 def read_scenario(path: str | Path) -> dict:
