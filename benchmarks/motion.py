@@ -5,6 +5,8 @@ geometry) and per remesh (transfer), and measures the GCL defect and the transfe
 conservation errors. The booster motion is a planar separation scaled from the one at
 1.1 s (4.5 m in x, 1.3 m in y, 8 deg yaw): small enough here to keep the mesh valid.
 Last line: one JSON object with units in the key names.
+    python benchmarks/motion.py coarse                 # timings and errors
+    python benchmarks/motion.py draft remesh-count     # remeshes over the whole motion
 """
 
 from __future__ import annotations
@@ -151,5 +153,29 @@ def _fresh_ale(ale: AleGeometry, nodes: np.ndarray) -> AleGeometry:
     return ale
 
 
+def remesh_count(preset: str, ds: float = 0.001) -> dict:
+    """March s from 0 to 1 in steps ds (the motion scaled uniformly), remeshing when asked."""
+    from jettison.services.cfd.motion.moving_mesh import MovingMesh
+    from jettison.services.cfd.motion.watch import Decision
+
+    root = Path(__file__).resolve().parents[1]
+    scenario = tomllib.loads((root / "config" / "standard.toml").read_text())
+    moving = MovingMesh(lambda p: generate_mesh(scenario, preset, p), poses(motions(scenario, 0.0)))
+    at, started = [], time.perf_counter()
+    for n in range(1, int(round(1.0 / ds)) + 1):
+        step = moving.advance(poses(motions(scenario, n * ds)), 1e-3)
+        if step.decision is Decision.REMESH_BEFORE:
+            raise RuntimeError(f"mesh went bad unannounced at s = {n * ds}")
+        if step.decision is Decision.REMESH_AFTER:
+            moving.remesh(np.ones((moving.mesh.n_cells, 1)), gamma=None)
+            at.append(round(n * ds, 4))
+    wall = time.perf_counter() - started
+    print(f"{preset}: {len(at)} remeshes for s = 0 .. 1 in steps of {ds}, at s = {at}; {wall:.0f} s")
+    return {"preset": preset, "remeshes": len(at), "remesh_at_fraction": at, "march_wall_s": wall}
+
+
 if __name__ == "__main__":
-    print(json.dumps(main(sys.argv[1] if len(sys.argv) > 1 else "coarse")))
+    if len(sys.argv) > 2 and sys.argv[2] == "remesh-count":
+        print(json.dumps(remesh_count(sys.argv[1])))
+    else:
+        print(json.dumps(main(sys.argv[1] if len(sys.argv) > 1 else "coarse")))

@@ -58,8 +58,9 @@ def test_bdf2_gcl_uniform_flow(mesh):
     assert steps[0].scheme == "bdf1" and steps[-1].scheme == "bdf2"
     for n in (1, 2):
         s = steps[n]
+        assert np.array_equal(s.volume_old, volumes[n]) and np.array_equal(s.volume_older, volumes[n - 1])
         lhs = cell_swept_sum(s.face_vgn * s.mesh.face_area * dt, mesh.cell_faces, mesh.cell_face_sign)
-        rhs = 0.5 * (3.0 * volumes[n + 1] - 4.0 * volumes[n] + volumes[n - 1])
+        rhs = 0.5 * (3.0 * s.volume_new - 4.0 * s.volume_old + s.volume_older)
         assert np.abs(lhs - rhs).max() <= ROUND_OFF * mesh.cell_volume.max()
 
 

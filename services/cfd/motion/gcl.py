@@ -113,6 +113,8 @@ class AleStep:
 
     mesh: FVMesh  # geometry the fluxes use (t^{n+1}, or t^{n+1/2} for flux_geometry "mid")
     volume_new: np.ndarray  # V^{n+1} (M,) m³, for the time term
+    volume_old: np.ndarray  # V^n (M,) m³
+    volume_older: np.ndarray | None  # V^{n-1} (M,) m³ for BDF2, None for BDF1
     face_vgn: np.ndarray  # (F,) m/s, normal grid speed along mesh.face_normal
     swept: np.ndarray  # S^{n+1/2} (F,) m³
     scheme: str  # "bdf1" or "bdf2": the one vgn was made for
@@ -134,6 +136,7 @@ class AleGeometry:
         self.face_nodes = oriented_face_nodes(mesh)
         self.nodes = mesh.nodes.copy()
         self.volume = mesh.cell_volume.copy()
+        self.previous_volume: np.ndarray | None = None
         self.previous_swept: np.ndarray | None = None
         self.dt: float | None = None
 
@@ -154,5 +157,9 @@ class AleGeometry:
             self.mesh, 0.5 * (self.nodes + nodes_new), self.face_nodes)
         used = scheme if self.previous_swept is not None else "bdf1"
         vgn = effective_swept(swept, self.previous_swept, used) / (dt * flux_mesh.face_area)
-        self.nodes, self.volume, self.previous_swept, self.dt = nodes_new, end.cell_volume, swept, dt
-        return AleStep(mesh=flux_mesh, volume_new=end.cell_volume, face_vgn=vgn, swept=swept, scheme=used)
+        step = AleStep(mesh=flux_mesh, volume_new=end.cell_volume, volume_old=self.volume,
+                       volume_older=self.previous_volume if used == "bdf2" else None,
+                       face_vgn=vgn, swept=swept, scheme=used)
+        self.previous_volume, self.volume = self.volume, end.cell_volume
+        self.nodes, self.previous_swept, self.dt = nodes_new, swept, dt
+        return step

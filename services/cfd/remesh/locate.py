@@ -96,7 +96,7 @@ class PointLocator:
         """host (P,), clamped barycentric coordinates (P, 4), found inside (P,) bool."""
         points = np.ascontiguousarray(points, dtype=np.float64)
         _, cand = self.tree.query(points, k=self.n_candidates, workers=-1)
-        cand = np.ascontiguousarray(np.atleast_2d(cand.T).T.reshape(len(points), -1), dtype=np.int64)
+        cand = np.ascontiguousarray(cand.reshape(len(points), -1), dtype=np.int64)  # (P,) when k = 1
         host = np.empty(len(points), np.int64)
         bary = np.empty((len(points), 4))
         found = np.zeros(len(points), np.bool_)
