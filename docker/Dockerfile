@@ -32,8 +32,6 @@ RUN python3 -m venv /opt/jettison \
     && if [ "$INSTALL_FROM" = wheels ]; then \
            /opt/jettison/bin/pip install --no-index --find-links /opt/jettison-build/deps \
                -c /opt/jettison-build/constraints.txt -r /opt/jettison-build/deps/requirements.txt; \
-       else \
-           /opt/jettison/bin/pip install --cert /opt/jettison-build/ca.crt --upgrade pip; \
        fi \
     && rm -rf /opt/jettison-build/deps
 

@@ -103,7 +103,7 @@ class ComposeRun:
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
     def exit_codes(self) -> dict[str, int]:
-        ids = run(self.command("ps", "-q"), timeout=60, env=self.env).stdout.split()
+        ids = run(self.command("ps", "-a", "-q"), timeout=60, env=self.env).stdout.split()
         lines = docker_lines("inspect", "-f", "{{.Name}}={{.State.ExitCode}}", *ids) if ids else []
         return {line.split("=")[0].strip("/"): int(line.split("=")[1]) for line in lines}
 
@@ -177,7 +177,7 @@ def test_compose_run_equals_the_launcher_run(engine, reference, tmp_path, mode):
 def test_recorder_on_the_host_joins_the_containers(engine, reference, tmp_path):
     """The recorder runs on the host (this environment's `jettison service`), the
     router, coordinator and dynamics in containers: same run, same MCAP."""
-    run_ = ComposeRun(engine, tmp_path, "peer")
+    run_ = ComposeRun(engine, tmp_path, "client")
     compose = run_.up("router", "coordinator", "dynamics")
     try:
         wait_for_port(run_.router)
@@ -185,7 +185,7 @@ def test_recorder_on_the_host_joins_the_containers(engine, reference, tmp_path):
             [sys.executable, "-m", "jettison", "service", "recorder",
              "--scenario", str(builtin_scenario_path("standard")), "--no-aero",
              "--run-id", run_.run_id, "--connect", run_.router, "--out", str(run_.mcap)],
-            env={**run_.env, "JETTISON_ZENOH_LISTEN": "tcp/127.0.0.1:0"},
+            env=run_.env,
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         wait(recorder, "the host's recorder")
         wait(compose, "compose up (router, coordinator, dynamics)")
