@@ -74,7 +74,7 @@ else
 fi
 
 # The host's network: the engine has no bridge, and pip (--from pypi) needs the index.
-docker build --network host --build-arg BASE="$base" --build-arg INSTALL_FROM="$from" \
+docker build --network host --force-rm --build-arg BASE="$base" --build-arg INSTALL_FROM="$from" \
     -t "$tag" -f docker/Dockerfile "$ctx"
 # A rebuild leaves the previous image untagged: remove those, and only those.
 docker image prune --force --filter label=org.jettison.image=service >/dev/null
