@@ -22,6 +22,7 @@ import numpy as np
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.motion.deform import RigidBlendDeformation
 from jettison.services.cfd.motion.gcl import AleGeometry, gcl_defect
+from jettison.services.cfd.motion.geometry import moved_fv_mesh
 from jettison.services.cfd.motion.rigid import RigidMotion
 from jettison.services.cfd.motion.watch import QualityWatch
 from jettison.services.cfd.preprocess import build_fv_mesh
@@ -84,7 +85,8 @@ def main(preset: str = "coarse") -> dict:
     ale.advance(x1, dt, "bdf2")
     geometry_s = timed(lambda: _fresh_ale(ale, x1).advance(x2, dt, "bdf2"))[1]
     step = _fresh_ale(ale, x1).advance(x2, dt, "bdf2")
-    defect = gcl_defect(fv, build_fv_mesh(_moved(raw, x1)).cell_volume, step.volume_new, step.swept)
+    volume1 = moved_fv_mesh(fv, x1, ale.face_nodes).cell_volume  # in fv's cell order
+    defect = gcl_defect(fv, volume1, step.volume_new, step.swept)
     gcl_relative = float(np.abs(defect).max() / step.volume_new.max())
     print(f"deformation setup {setup_s:.3f} s, per step {deform_s * 1e3:.1f} ms")
     print(f"watch per step {watch_s * 1e3:.1f} ms: {report.decision.value}, q_min now "

@@ -82,13 +82,22 @@ def test_run_until_remesh_then_restart(scenario, moving):
     assert not mesh_health(next_nodes, raw0.tets).good(moving.watch.quality_limit)
 
     xc = step.ale.mesh.cell_centroid
-    rho = 0.0757 * (1.0 + 0.2 * np.tanh(xc[:, 0] - 10.0))
+    rho = 0.0757 * (1.0 + 0.2 * np.tanh(xc[:, 0] - 10.0) + 0.1 * np.tanh(xc[:, 1] + xc[:, 2]))
     U_old = np.column_stack([rho, rho * 473.2, 0 * rho, 0 * rho, 4728.9 / 0.4 + 0.5 * rho * 473.2**2])
     U, report = moving.remesh(U_old)
     assert moving.remeshes == 1 and moving.raw is not raw0
     assert U.shape == (moving.mesh.n_cells, 5)
     assert np.abs(report.relative_error_after).max() <= 1e-12
     assert np.all(U[:, 0] >= rho.min() * (1 - 1e-12)) and np.all(U[:, 0] <= rho.max() * (1 + 1e-12))
+    # U was in the solver's cell order and lands in the new mesh's: the profile is where
+    # it was. A limited linear transfer errs by at most |grad rho| times about a cell
+    # size (the limiter may cut the slope to zero); 3 longest edges is that with margin.
+    new_xc = moving.mesh.cell_centroid
+    p = moving.mesh.nodes[moving.mesh.tets]
+    longest = np.max([np.linalg.norm(p[:, i] - p[:, j], axis=1) for i in range(4) for j in range(i)], axis=0)
+    profile = 0.0757 * (1.0 + 0.2 * np.tanh(new_xc[:, 0] - 10.0) + 0.1 * np.tanh(new_xc[:, 1] + new_xc[:, 2]))
+    gradient_max = 0.0757 * (0.2 + 0.1 * np.sqrt(2.0))  # kg/m^4
+    assert np.all(np.abs(U[:, 0] - profile) <= gradient_max * 3.0 * longest)
     # The two wall facetings differ by O(h^2 / R): the domain volumes agree closely.
     assert abs(report.volume_new_m3 / report.volume_old_m3 - 1.0) < 1e-4
     # Restart: the same poses leave the new mesh as generated; its first step is BDF1.

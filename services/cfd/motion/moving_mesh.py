@@ -16,7 +16,7 @@ a new ALE history (first step BDF1).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from ..preprocess import FVMesh, build_fv_mesh
 from ..remesh.transfer import TransferReport, transfer_solution
 from .deform import BlendingRadii, RigidBlendDeformation
 from .gcl import AleGeometry, AleStep
+from .geometry import moved_fv_mesh
 from .rigid import RigidMotion
 from .watch import Decision, QualityWatch, WatchReport, WatchSettings
 
@@ -87,7 +88,9 @@ class MovingMesh:
 
     def remesh(self, U: np.ndarray, **transfer_options) -> tuple[np.ndarray, TransferReport]:
         """New mesh at the current poses; U (cell averages on the current mesh) transferred."""
-        old = build_fv_mesh(replace(self.raw, nodes=self.ale.nodes))
+        # The current mesh in the solver's cell order (build_fv_mesh would renumber the
+        # cells by their moved centroids): the tracked mesh's geometry at the current nodes.
+        old = moved_fv_mesh(self.mesh, self.ale.nodes, self.ale.face_nodes)
         self._start(self.mesher(dict(self.poses)), self.poses)
         self.remeshes += 1
         return transfer_solution(old, U, self.mesh, **transfer_options)
