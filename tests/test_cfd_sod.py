@@ -92,7 +92,8 @@ def test_exact_riemann_star_state():
 
 
 def test_sod_explicit_hllc_and_roe_converge():
-    """Second-order MUSCL/HLLC on 100 and 200 cells: L1(rho) error below 0.9 h and falls.
+    """Second-order MUSCL/HLLC, SSP-RK3 at CFL 0.9 of the cell bound V / sum(lambda A),
+    on 100 and 200 cells: L1(rho) error below 0.9 h and falls.
 
     A shock-capturing scheme's L1 error at discontinuities is O(h): the shock (jump
     0.14) and contact (jump 0.16) are smeared over a few cells each, the rarefaction is
@@ -104,12 +105,12 @@ def test_sod_explicit_hllc_and_roe_converge():
     errors = {}
     for nx in (100, 200):
         mesh, op, U = _sod_setup(nx)
-        advance_explicit(op, U, T_END, cfl=0.5)
+        advance_explicit(op, U, T_END, cfl=0.9)
         errors[nx] = _l1_density_error(mesh, U)
         assert errors[nx] < 0.9 / nx, errors
     assert errors[200] < 0.75 * errors[100], errors
     mesh, op, U = _sod_setup(100, flux="roe")
-    advance_explicit(op, U, T_END, cfl=0.5)
+    advance_explicit(op, U, T_END, cfl=0.9)
     assert _l1_density_error(mesh, U) < 0.9 / 100
 
 
