@@ -116,7 +116,7 @@ def test_sod_explicit_hllc_and_roe_converge():
 
 def test_sod_dual_time_bdf2():
     """Dual time stepping (BDF2, LU-SGS sub-iterations to a 3-order drop) with a physical
-    step 10 times the explicit one (acoustic CFL about 0.45 on the cell length h) on 100
+    step 5 times the explicit one (acoustic CFL about 0.45 on the cell length h) on 100
     cells meets the explicit scheme's L1(rho) bound (0.9 h): the BDF2 error O(dt^2) is
     small against the O(h) capture error (measured 0.67 h; explicit 0.66 h)."""
     mesh, op, U = _sod_setup(100)
