@@ -30,7 +30,11 @@ scenario="${JETTISON_SCENARIO:-standard}"
 if [ ! -f "$scenario" ]; then
     scenario="$(python -c 'import sys
 from jettison.scenario import builtin_scenario_path
-print(builtin_scenario_path(sys.argv[1]))' "$scenario")"
+try:
+    print(builtin_scenario_path(sys.argv[1]))
+except FileNotFoundError as err:
+    sys.exit(f"jettison: error: JETTISON_SCENARIO={sys.argv[1]!r} is not a file in the "
+             f"container, nor a built-in scenario ({err})")' "$scenario")"
 fi
 set -- --scenario "$scenario" --run-id "$run_id" "$@"
 [ "${JETTISON_NO_AERO:-0}" = 1 ] && set -- "$@" --no-aero
