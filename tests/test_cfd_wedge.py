@@ -9,6 +9,7 @@ The ramp is a mapped channel, one hex (six tets) thick with symmetry sides, node
 """
 
 import numpy as np
+import pytest
 from scipy.optimize import brentq, minimize_scalar
 
 from jettison.services.cfd.boxmesh import box_mesh
@@ -62,6 +63,7 @@ def test_theta_beta_mach_reference():
     assert abs(np.degrees(beta) - 39.31) < 0.02 and abs(ratio - 1.7066) < 1e-3
 
 
+@pytest.mark.slow
 def test_ramp_pressure_and_shock_angle():
     """Second-order HLLC + Venkatakrishnan (K = 5), LU-SGS to 6 orders within 800 iterations.
 
