@@ -258,8 +258,9 @@ class ParticipantRunner:
 
     def _handle(self, item: _Pending) -> str | None:
         if item.kind == "alive":
-            if self.ended:
-                return None  # the coordinator leaves once the run is over: expected
+            if self.ended or not transport.confirm_gone(
+                    self.session, topics.key(self.run_id, topics.alive("coordinator"))):
+                return None  # gone once the run is over, or back at once: expected
             raise ParticipantError("the coordinator is gone")
         reads_it = any(topics.matches(p, item.suffix) for p in self.participant.reads)
         is_ready = topics.matches(READY_PATTERN, item.suffix)

@@ -14,11 +14,15 @@ from __future__ import annotations
 import json
 import os
 import socket
+import time
 
 import zenoh
 
 LEASE_MS = 1000
 KEEP_ALIVE = 4  # keep-alive messages per lease
+# A token can vanish for a moment while Zenoh replaces a link (seen once in ~25 runs
+# through a router): a disappearance counts only if it lasts this long.
+CONFIRM_GONE_S = 0.5
 
 
 def endpoints_from_env(name: str) -> list[str]:
@@ -59,3 +63,10 @@ def free_tcp_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def confirm_gone(session: zenoh.Session, key: str) -> bool:
+    """True when the liveliness token `key` is still absent after CONFIRM_GONE_S."""
+    time.sleep(CONFIRM_GONE_S)
+    replies = session.liveliness().get(key, timeout=CONFIRM_GONE_S)
+    return not any(reply.ok is not None for reply in replies)

@@ -219,7 +219,8 @@ class Coordinator:
         if kind == "alive":
             if not b and self.finished:
                 self.left.add(a)  # gone after the end: it has nothing more to say
-            elif not b and a in self.roster.joined and a not in self.left:
+            elif not b and a in self.roster.joined and a not in self.left and transport.confirm_gone(
+                    self.session, topics.key(self.run_id, topics.alive(a))):
                 raise RunFailure(f"participant {a!r} died or stopped answering "
                                  f"(its liveliness token is gone)")
             return
