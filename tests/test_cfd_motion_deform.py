@@ -47,7 +47,7 @@ def test_falloff_is_c1_cubic():
     h = 1e-6
     for r in (0.5, 2.5):
         slope = (falloff(np.array([r + h]), radii) - falloff(np.array([r - h]), radii)) / (2 * h)
-        assert abs(slope[0]) < 1e-5  # 1.5 h / (r1 - r0)^2 = 4e-7 for C1; a kink would give ~0.4 / m
+        assert abs(slope[0]) < 1e-5  # 1.5 h / (r1 - r0)^2 = 4e-7 for C1; a linear ramp (kink) 0.25 / m
 
 
 def test_two_walls_share_linearly():
