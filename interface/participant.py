@@ -25,9 +25,9 @@ from __future__ import annotations
 import logging
 import os
 import queue
-from collections import deque
 import threading
 import time
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any

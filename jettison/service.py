@@ -12,7 +12,6 @@ from jettison.interface.participant import Participant, run_participant
 from jettison.scenario import load_scenario
 from jettison.services import BUILTIN
 
-
 RECORDER_NICENESS = 5
 
 

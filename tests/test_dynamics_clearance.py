@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from jettison.interface.clearance import ClearancePair
 from jettison.interface.shapes import revolution_from_scenario
 from jettison.scenario import load_scenario
-from jettison.interface.clearance import ClearancePair
 from jettison.services.dynamics.solver import DynamicsSolver, run_to_end
 
 ROOT = Path(__file__).resolve().parents[1]

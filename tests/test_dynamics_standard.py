@@ -113,8 +113,8 @@ def reference_clearance(scenario: dict, booster: str, t: float) -> float:
     """Clearance of the reference booster pose at t from the fixed core."""
     from scipy.spatial.transform import Rotation
 
-    from jettison.interface.shapes import revolution_from_scenario
     from jettison.interface.clearance import ClearancePair
+    from jettison.interface.shapes import revolution_from_scenario
     bodies = scenario["bodies"]
     pair = ClearancePair(*(revolution_from_scenario(bodies[n]["shape"], bodies[n]["cm_world"])
                            for n in (booster, "core")))
