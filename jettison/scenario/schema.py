@@ -6,6 +6,8 @@ in a light module (no heavy imports) and collected in SECTIONS below.
 
 from __future__ import annotations
 
+from jettison.services.cfd.scenario_keys import SOLVER_KEYS as CFD_SOLVER_KEYS
+
 from .spec import (
     Key,
     NamedTables,
@@ -140,6 +142,7 @@ CFD = Table({
     "farfield_upstream": Key("float", None, (positive,), "m ahead of the foremost nose"),
     "farfield_downstream": Key("float", None, (positive,), "m behind the rearmost base"),
     "farfield_lateral": Key("float", None, (positive,), "m, half-width of the box"),
+    **CFD_SOLVER_KEYS,
 }, optional=True)
 
 SAFETY = Table({
