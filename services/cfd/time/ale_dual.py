@@ -1,0 +1,73 @@
+"""Dual time stepping on a moving mesh (ALE): one cell volume per time level.
+
+On a mesh whose cells change volume the semi-discrete law is d(V U)/dt + R(U) = 0,
+so the physical-time term of the unsteady residual takes each level's own volume:
+  BDF1:  R* = (V^{n+1} U - V^n U^n) / dt + R(U),
+  BDF2:  R* = (3 V^{n+1} U - 4 V^n U^n + V^{n-1} U^{n-1}) / (2 dt) + R(U),
+with R evaluated on the t^{n+1} geometry and the face grid speeds v_g,n that the
+mesh motion made for the same scheme (motion/gcl.py): together they satisfy the
+discrete geometric conservation law, so a uniform flow stays uniform to round-off.
+The LU-SGS diagonal adds c V^{n+1} / dt (c = 1 BDF1, 3/2 BDF2); the scheme of each
+step is the one the ALE geometry was made for (BDF1 on the first step of a mesh).
+
+`AleDualTimeStepper.step(U, ale_step)` moves the operator onto the step's geometry
+(normals, areas, centroids, least-squares weights, limiter eps², grid speeds), then
+runs the sub-iterations of DualTimeStepper.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..gradients import lsq_weights
+from ..limiters import venkatakrishnan_eps2
+from ..motion.gcl import AleStep
+from ..preprocess import FVMesh
+from ..residual import SpatialOperator
+from .dual import DualTimeSettings, DualTimeStepper, StepStats
+
+
+def update_geometry(op: SpatialOperator, mesh: FVMesh, venkat_k: float, limiter_length: float) -> None:
+    """Put `op` on `mesh` (same cells and faces, moved nodes): the geometry-derived arrays
+    (least-squares weights, Venkatakrishnan eps² per cell) are recomputed."""
+    op.mesh = mesh
+    op.weights = lsq_weights(mesh)
+    op.eps2_cell = venkatakrishnan_eps2(mesh.cell_volume, venkat_k, limiter_length)
+
+
+class AleDualTimeStepper(DualTimeStepper):
+    """BDF1/BDF2 dual time with the volumes of each time level (see the module doc).
+
+    venkat_k, limiter_length: the operator's limiter settings, needed to recompute eps²
+    as the cells change size. A new mesh (remesh) needs a new stepper: the history of
+    U and V lives on the old cells.
+    """
+
+    def __init__(self, op: SpatialOperator, settings: DualTimeSettings, U: np.ndarray,
+                 venkat_k: float = 0.05, limiter_length: float = 1.0):
+        super().__init__(op, settings, U)
+        self.venkat_k, self.limiter_length = venkat_k, limiter_length
+        self.ale: AleStep | None = None
+
+    def _unsteady_residual(self, U, Un, Unm1, R):
+        a, dt = self.ale, self.settings.dt
+        v_new, v_old = a.volume_new[:, None], a.volume_old[:, None]
+        if a.scheme == "bdf1" or Unm1 is None:
+            return R + (v_new * U - v_old * Un) / dt, 1.0
+        v_older = a.volume_older[:, None]
+        return R + (3.0 * v_new * U - 4.0 * v_old * Un + v_older * Unm1) / (2.0 * dt), 1.5
+
+    def step(self, U: np.ndarray, ale_step: AleStep | None = None) -> StepStats:
+        """U (in place) from U^n on the t^n mesh to U^{n+1} on ale_step's mesh."""
+        if ale_step is None:
+            raise ValueError("AleDualTimeStepper.step needs the step's AleStep (MovingMesh.advance().ale)")
+        if ale_step.scheme == "bdf2" and self.previous is None:
+            raise ValueError("a BDF2 ALE step needs U^{n-1}: this stepper has taken no step on this mesh")
+        if not np.allclose(ale_step.mesh.cell_volume, ale_step.volume_new, rtol=1e-12, atol=0.0):
+            raise ValueError("AleDualTimeStepper needs flux_geometry 'end' (fluxes on the t^{n+1} mesh)")
+        self.ale = ale_step
+        update_geometry(self.op, ale_step.mesh, self.venkat_k, self.limiter_length)
+        self.op.face_vgn[:] = ale_step.face_vgn
+        if ale_step.scheme == "bdf1":
+            self.previous = None
+        return super().step(U)
