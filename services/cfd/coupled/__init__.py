@@ -1,0 +1,1 @@
+"""The CFD in the coupled run: moving mesh, ALE dual time, remeshing, loads and fields."""

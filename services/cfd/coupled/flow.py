@@ -1,0 +1,189 @@
+"""The flow around moving bodies, one coupling step at a time (no bus code here).
+
+Per step t^n -> t^{n+1}, with the bodies' poses at t^{n+1}:
+  1. the mesh deforms to the new poses (MovingMesh.advance); if the watch refuses the
+     deformation, the mesh is regenerated at the poses of t^n, U transferred, and the
+     step's deformation is taken again on the new mesh;
+  2. the flow advances: ALE dual time (BDF2, BDF1 on the first step of each mesh;
+     time/ale_dual.py), or quasi-steady (a few steady iterations on the new geometry
+     with the walls' grid speed, the interior faces at rest);
+  3. if the watch asks for it, the mesh is regenerated at the poses of t^{n+1} after
+     the loads have been taken.
+Wall time is kept per part: cfd_s, motion_s, remesh_s (mesher + transfer), steady_s.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import CfdInputError
+from ..gas import free_stream_from_flow
+from ..loads import integrate_loads, wall_pressure
+from ..motion.moving_mesh import MovingMesh, Poses
+from ..motion.watch import Decision
+from ..preprocess import SYMMETRY, WALL
+from ..residual import SpatialOperator
+from ..settings import operator_options, steady_settings
+from ..time.ale_dual import AleDualTimeStepper, update_geometry
+from ..time.dual import DualTimeSettings
+from ..time.steady import SteadySolver
+from .settings import CoupledSettings
+
+
+@dataclass
+class Timers:
+    cfd_s: float = 0.0
+    motion_s: float = 0.0
+    remesh_s: float = 0.0
+    steady_s: float = 0.0
+    steps: int = 0
+    subiterations: int = 0
+    remeshes: list[dict] = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        return {"cfd_s": round(self.cfd_s, 3), "motion_s": round(self.motion_s, 3),
+                "remesh_s": round(self.remesh_s, 3), "steady_s": round(self.steady_s, 3),
+                "steps": self.steps, "subiterations": self.subiterations,
+                "remeshes": len(self.remeshes)}
+
+
+class CoupledFlow:
+    """One run's flow. mesher(poses) -> RawMesh; poses: body -> (CM world m, quaternion
+    (w, x, y, z) scalar first) at t0; dt: the coupling step, s."""
+
+    def __init__(self, scenario: dict, mesher: Callable, poses: Poses, dt: float,
+                 settings: CoupledSettings):
+        cfd = scenario.get("cfd", {})
+        self.scenario, self.settings, self.dt = scenario, settings, dt
+        self.free_stream = free_stream_from_flow(scenario["flow"])
+        self.operator_options = operator_options(cfd)
+        self.steady = steady_settings(cfd)
+        self.timers = Timers()
+        started = time.perf_counter()
+        self.moving = MovingMesh(mesher, poses)
+        self.timers.remesh_s += time.perf_counter() - started
+        self.U = np.tile(self.free_stream.conservative(), (self.moving.mesh.n_cells, 1))
+        self._restart()
+
+    @property
+    def mesh(self):
+        return self.op.mesh
+
+    def _restart(self) -> None:
+        """A solver on moving.mesh as (re)generated: no time history."""
+        self.op = SpatialOperator(self.moving.mesh, self.free_stream, **self.operator_options)
+        s = self.settings
+        self.stepper = AleDualTimeStepper(
+            self.op, DualTimeSettings(dt=self.dt, subiteration_drop=s.dual_drop,
+                                      max_subiterations=s.dual_subiterations, cfl=s.dual_cfl,
+                                      omega=self.steady.omega),
+            self.U, self.operator_options["venkat_k"], self.operator_options["limiter_length"])
+
+    # -- t0
+    def converge_steady(self, progress=None) -> dict:
+        """Steady flow on the t0 mesh from the free stream (or from U as set)."""
+        started = time.perf_counter()
+        result = SteadySolver(self.op, self.steady).solve(self.U, progress=progress)
+        self.op.freeze_limiter = False
+        self.op.residual(self.U, self.stepper.inner.R)  # face fluxes of the converged U
+        self.timers.steady_s += time.perf_counter() - started
+        return {"iterations": result.iterations, "residual_drop": round(result.residual_drop, 3)}
+
+    def refresh(self) -> None:
+        """Face fluxes (hence wall pressure) of the current U, e.g. after loading a cache."""
+        self.op.residual(self.U, self.stepper.inner.R)
+
+    # -- one coupling step
+    def advance(self, poses_next: Poses, dt: float) -> list[dict]:
+        """U to t + dt with the bodies at poses_next; returns the remeshes done (records)."""
+        if abs(dt - self.dt) > 1e-12 * self.dt:
+            raise CfdInputError(f"the coupled CFD needs a constant coupling step: {dt!r} s after {self.dt!r} s")
+        started = time.perf_counter()
+        step = self.moving.advance(poses_next, dt, "bdf2")
+        self.timers.motion_s += time.perf_counter() - started
+        remeshes = []
+        if step.decision is Decision.REMESH_BEFORE:
+            remeshes.append(self._remesh("before step", step.watch))
+            started = time.perf_counter()
+            step = self.moving.advance(poses_next, dt, "bdf2")
+            self.timers.motion_s += time.perf_counter() - started
+            if step.decision is Decision.REMESH_BEFORE:
+                raise CfdInputError("the mesh regenerated at t^n cannot take one step of motion: "
+                                    "the coupling step is too long for the bodies' speed")
+        started = time.perf_counter()
+        if self.settings.coupling == "dual_time":
+            stats = self.stepper.step(self.U, step.ale)
+            self.timers.subiterations += stats.subiterations
+        else:
+            self._quasi_steady(step.ale)
+        self.timers.cfd_s += time.perf_counter() - started
+        self.timers.steps += 1
+        self.pending_remesh = step.decision is Decision.REMESH_AFTER
+        self._last_watch = step.watch
+        return remeshes
+
+    def finish_step(self) -> list[dict]:
+        """After the loads and fields of the step were taken: the deferred remesh, if asked."""
+        if not self.pending_remesh:
+            return []
+        self.pending_remesh = False
+        return [self._remesh("after step", self._last_watch)]
+
+    def _quasi_steady(self, ale) -> None:
+        """A few steady iterations on the step's geometry; only walls carry a grid speed
+        (a steady state has no volume change), so the flow sees the body's motion."""
+        update_geometry(self.op, ale.mesh, self.operator_options["venkat_k"],
+                        self.operator_options["limiter_length"])
+        walls = self.op.mesh.face_kind == WALL
+        self.op.face_vgn[:] = np.where(walls, ale.face_vgn, 0.0)
+        inner = self.stepper.inner
+        for _ in range(self.settings.quasi_steady_iterations):
+            inner.iterate(self.U, self.steady.cfl)
+        self.op.residual(self.U, inner.R)
+
+    def _remesh(self, when: str, watch) -> dict:
+        started = time.perf_counter()
+        self.U, report = self.moving.remesh(self.U, gamma=self.free_stream.gamma)
+        self._restart()
+        self.refresh()
+        seconds = time.perf_counter() - started
+        self.timers.remesh_s += seconds
+        errors = report.relative_error_after
+        record = {"when": when, "cells": int(self.moving.mesh.n_cells),
+                  "mass_error": float(errors[0]), "energy_error": float(errors[4]),
+                  "momentum_error": float(np.max(np.abs(errors[1:4]))),
+                  "points_outside": int(report.points_outside),
+                  "min_quality_before": float(watch.now.min_quality),
+                  "quality_limit": float(watch.quality_limit),
+                  "wall_s": round(seconds, 3), "count": self.moving.remeshes}
+        self.timers.remeshes.append(record)
+        return record
+
+    # -- outputs
+    def loads(self, cm_world: dict[str, np.ndarray]) -> dict[str, dict[str, list[float]]]:
+        """Whole-body loads (mirrors included) of every body with wall faces, about the
+        given CMs (world, m): {body: {"force": N, "moment": N m}}, world frame."""
+        walls = {p.body for p in self.mesh.patches if p.kind == "wall"}
+        points = {b: np.asarray(x, float) for b, x in cm_world.items() if b in walls}
+        pressure = wall_pressure(self.mesh, self.op.face_flux)
+        return integrate_loads(self.mesh, pressure, self.free_stream.pressure, points)
+
+    def surface_pressure(self) -> dict[str, np.ndarray]:
+        """Wall faces: centroids (n, 3) m world and the solver's wall pressure, Pa."""
+        return self._faces(self.mesh.face_kind == WALL, wall_pressure(self.mesh, self.op.face_flux))
+
+    def slice_z0(self) -> dict[str, np.ndarray]:
+        """The symmetry plane z = 0 (a half domain's symmetry_z faces): the owner cells'
+        pressure at the face centroids."""
+        m = self.mesh
+        on = (m.face_kind == SYMMETRY) & (np.abs(m.face_normal[:, 2]) > 0.999)
+        return self._faces(on, self.op.W[m.face_owner, 4])
+
+    def _faces(self, selected: np.ndarray, pressure: np.ndarray) -> dict[str, np.ndarray]:
+        faces = np.nonzero(selected)[0]
+        return {"points_m": np.ascontiguousarray(self.mesh.face_centroid[faces]),
+                "pressure_pa": np.ascontiguousarray(pressure[faces])}

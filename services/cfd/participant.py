@@ -1,0 +1,128 @@
+"""The CFD as a lockstep participant: reads the bodies' states, publishes their loads.
+
+setup: meshes the fluid at the scenario's t0 poses ([cfd] preset).
+initial_outputs (t0): the steady flow at those poses (from the cache when the same
+  mesh, [flow] and [cfd] were converged before; cache.py), and its loads. It runs
+  here rather than in setup because the initial stage has the step timeout
+  ([run] step_timeout_s, 600 s) while setup has only the join timeout.
+step (t -> t + dt): the mesh follows the poses of state/<body> at t + dt, the flow
+  advances (ALE dual time, or quasi-steady), and loads/<body> gives each body with
+  wall faces its whole-body force (N) and moment about its current CM (N m), world.
+Also published: field/cfd/surface_pressure and field/cfd/slice_z0 (jettison.Field)
+every `field_every` steps and at t0; events/cfd: a "remesh" event per remesh
+(detail: when, cells, mass/momentum/energy_error, points_outside, wall_s, count) and,
+at the last step, a "cfd_timing" event (detail: cfd_s, motion_s, remesh_s, steady_s,
+steps, subiterations, remeshes).
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from jettison.interface import messages, topics
+from jettison.interface.participant import Inputs, Participant, ParticipantError, RunContext
+
+from .cache import load_steady, steady_key, store_steady
+from .coupled.flow import CoupledFlow
+from .coupled.settings import coupled_settings
+
+log = logging.getLogger("jettison.cfd")
+SOURCE = "cfd"
+
+
+def initial_poses(scenario: dict) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """body -> (CM world m, quaternion (w, x, y, z) scalar first) from the scenario."""
+    return {name: (np.asarray(b["cm_world"], float),
+                   np.asarray(b.get("orientation_wxyz", [1.0, 0.0, 0.0, 0.0]), float))
+            for name, b in scenario.get("bodies", {}).items()}
+
+
+def poses_from_states(inputs: Inputs, bodies) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    poses = {}
+    for body in bodies:
+        state = inputs.get(topics.state(body))
+        if state is not None:
+            poses[body] = (np.asarray(state["position_world"], float),
+                           np.asarray(state["orientation_wxyz"], float))
+    return poses
+
+
+class CfdParticipant(Participant):
+    reads = ("state/*",)
+    writes = ("loads/*", "field/cfd/*", "events/cfd")
+    software = "jettison Euler CFD (ALE dual time)"
+
+    def setup(self, run: RunContext) -> None:
+        from .mesh.generate import generate_mesh
+
+        scenario = run.scenario
+        cfd = scenario.get("cfd", {})
+        self.settings = coupled_settings(cfd, run.options)
+        self.preset = cfd.get("preset") or "coarse"
+        self.t_end, self.dt = run.t_end, run.dt
+        self.bodies = list(scenario.get("bodies", {}))
+        self.poses = initial_poses(scenario)
+        self.flow = CoupledFlow(scenario, lambda p: generate_mesh(scenario, self.preset, p),
+                                self.poses, run.dt, self.settings)
+        self.cache_key = steady_key(self.flow.moving.raw, scenario["flow"], cfd)
+        log.info("cfd: %d cells (%s)", self.flow.mesh.n_cells, self.preset)
+
+    def initial_outputs(self, t: float, inputs: Inputs) -> dict:
+        flow = self.flow
+        cached = load_steady(self.cache_key, flow.mesh.n_cells) if self.settings.steady_cache else None
+        if cached is not None:
+            flow.U[:] = cached[0]
+            flow.refresh()
+            record = {**cached[1], "cached": True}
+        else:
+            record = flow.converge_steady(progress=log.info)
+            if self.settings.steady_cache:
+                store_steady(self.cache_key, flow.U, record)
+            record["cached"] = False
+        self.steady_record = record
+        out = self._loads(self.poses)
+        out.update(self._fields())
+        out[topics.events(SOURCE)] = [messages.make(
+            "jettison.Event", kind="steady", name=SOURCE, event_t=t, bodies=[],
+            detail={**record, "cells": flow.mesh.n_cells})]
+        return out
+
+    def step(self, t: float, dt: float, inputs: Inputs) -> dict:
+        poses = poses_from_states(inputs, self.bodies)
+        missing = [b for b in self.flow.moving.deformation.body_names if b not in poses]
+        if missing:
+            raise ParticipantError(f"cfd: no state for bodies {missing} at step t = {t + dt} s")
+        self.poses.update(poses)
+        remeshes = self.flow.advance(poses, dt)
+        n = self.flow.timers.steps
+        out = self._loads(self.poses)
+        every = self.settings.field_every
+        if every and n % every == 0:
+            out.update(self._fields())
+        remeshes += self.flow.finish_step()
+        events = [messages.make("jettison.Event", kind="remesh", name=SOURCE, event_t=t + dt,
+                                bodies=[], detail=r) for r in remeshes]
+        if t + dt >= self.t_end - 0.5 * dt:
+            events.append(messages.make("jettison.Event", kind="cfd_timing", name=SOURCE,
+                                        event_t=t + dt, bodies=[],
+                                        detail=self.flow.timers.as_dict()))
+        if events:
+            out[topics.events(SOURCE)] = events
+        return out
+
+    def _loads(self, poses) -> dict:
+        loads = self.flow.loads({b: pose[0] for b, pose in poses.items()})
+        return {topics.loads(b): messages.make("jettison.BodyLoads", body=b,
+                                               force_world=np.asarray(v["force"]),
+                                               moment_world=np.asarray(v["moment"]))
+                for b, v in loads.items()}
+
+    def _fields(self) -> dict:
+        out = {}
+        for name, kind, arrays in (("surface_pressure", "surface_pressure", self.flow.surface_pressure()),
+                                   ("slice_z0", "slice", self.flow.slice_z0())):
+            out[topics.field(SOURCE, name)] = messages.make(
+                "jettison.Field", source=SOURCE, name=name, kind=kind, arrays=arrays)
+        return out
