@@ -5,8 +5,8 @@ Per step t^n -> t^{n+1}, with the bodies' poses at t^{n+1}:
      deformation, the mesh is regenerated at the poses of t^n, U transferred, and the
      step's deformation is taken again on the new mesh;
   2. the flow advances: ALE dual time (BDF2, BDF1 on the first step of each mesh;
-     time/ale_dual.py), or quasi-steady (a few steady iterations on the new geometry
-     with the walls' grid speed, the interior faces at rest);
+     time/ale_dual.py), or quasi-steady (a few pseudo-time iterations of the
+     frozen-time ALE equation, see _quasi_steady);
   3. if the watch asks for it, the mesh is regenerated at the poses of t^{n+1} after
      the loads have been taken.
 Wall time is kept per part: cfd_s, motion_s, remesh_s (mesher + transfer), steady_s.
@@ -134,15 +134,21 @@ class CoupledFlow:
         return [self._remesh("after step", self._last_watch)]
 
     def _quasi_steady(self, ale) -> None:
-        """A few steady iterations on the step's geometry; only walls carry a grid speed
-        (a steady state has no volume change), so the flow sees the body's motion."""
+        """A few pseudo-time iterations of the frozen-time ALE equation
+            R(U; v_g) + U (V^{n+1} - V^n) / dt = 0
+        (the BDF1 step without V (U - U^n)/dt): with the GCL grid speeds a uniform flow
+        solves it exactly, and where the mesh moves rigidly with a body (no volume change)
+        it is the steady Euler equation in that body's frame: quasi-steady loads for the
+        body's current velocity."""
         update_geometry(self.op, ale.mesh, self.operator_options["venkat_k"],
                         self.operator_options["limiter_length"])
-        walls = self.op.mesh.face_kind == WALL
-        self.op.face_vgn[:] = np.where(walls, ale.face_vgn, 0.0)
-        inner = self.stepper.inner
+        self.op.face_vgn[:] = ale.face_vgn
+        rate = ((ale.volume_new - ale.volume_old) / self.dt)[:, None]
+        inner, cfl = self.stepper.inner, self.steady.cfl
         for _ in range(self.settings.quasi_steady_iterations):
-            inner.iterate(self.U, self.steady.cfl)
+            self.op.residual(self.U, inner.R)
+            inner.R += self.U * rate
+            inner.implicit_update(self.U, inner.R, self.op.spectral * (1.0 / cfl + 0.5 * self.steady.omega))
         self.op.residual(self.U, inner.R)
 
     def _remesh(self, when: str, watch) -> dict:
