@@ -83,3 +83,50 @@ def test_moving_body_carries_the_equivalent_steady_load(case, coupling):
         load = moving.loads({"booster": cm})["booster"]
         np.testing.assert_allclose(load["force"], force_ref, atol=0.01 * scale, err_msg=f"step {n}")
         np.testing.assert_allclose(load["moment"], moment_ref, atol=0.02 * scale, err_msg=f"step {n}")
+
+
+def test_remesh_mid_run_conserves_and_stays_within_the_mesh_to_mesh_spread(case):
+    """A strict quality watch (remesh when the worst cell's quality falls 3 % below its
+    initial value) makes the mesh regenerate after a few steps of the same motion.
+    References: the transfer conserves mass, momentum and energy (the correction of
+    remesh/transfer.py; round-off, 1e-12 of the totals); after the remesh the loads
+    belong to another mesh, whose own steady answer (equivalent stream, new mesh at the
+    remesh pose) differs from the first by the draft's discretisation error. Three steps
+    after the remesh the load must lie within that mesh-to-mesh spread plus the 1 %
+    (force) and 2 cm (moment) of the test above, of the new mesh's steady answer."""
+    from jettison.services.cfd.motion.watch import WatchSettings
+
+    scenario, raw, poses, U_steady, reference = case
+    mesher = lambda p: raw if p is poses else generate_mesh(scenario, "draft", p)  # noqa: E731
+    moving = CoupledFlow(scenario, mesher, poses, DT, CoupledSettings(),
+                         watch=WatchSettings(min_quality_ratio=0.97))
+    moving.U[:] = galilean_shift(U_steady, W)
+    moving.refresh()
+    cm0, q = poses["booster"]
+    remeshes, steps_after = [], 0
+    for n in range(1, 16):
+        cm = cm0 + W * n * DT
+        remeshes += moving.advance({"booster": (cm, q)}, DT)
+        load = moving.loads({"booster": cm})["booster"]
+        done = moving.finish_step()
+        if done and not remeshes:
+            remesh_pose, new_raw = (cm, q), moving.moving.raw
+        remeshes += done
+        steps_after += bool(remeshes) and not done
+        if steps_after == 3:
+            break
+    assert len(remeshes) == 1 and steps_after == 3, remeshes
+    record = remeshes[0]
+    assert record["when"] == "after step"
+    for key in ("mass_error", "momentum_error", "energy_error"):
+        assert abs(record[key]) < 1e-12, record
+    equivalent = copy.deepcopy(scenario)
+    equivalent["flow"] = equivalent_flow(scenario, W)
+    steady_new = CoupledFlow(equivalent, lambda p: new_raw, {"booster": remesh_pose}, DT, CoupledSettings())
+    steady_new.converge_steady()
+    new_ref = steady_new.loads({"booster": remesh_pose[0]})["booster"]
+    spread_f = np.abs(np.subtract(new_ref["force"], reference["force"]))
+    spread_m = np.abs(np.subtract(new_ref["moment"], reference["moment"]))
+    scale = np.linalg.norm(reference["force"])
+    assert np.all(np.abs(np.subtract(load["force"], new_ref["force"])) <= spread_f + 0.01 * scale)
+    assert np.all(np.abs(np.subtract(load["moment"], new_ref["moment"])) <= spread_m + 0.02 * scale)

@@ -24,7 +24,7 @@ from ..errors import CfdInputError
 from ..gas import free_stream_from_flow
 from ..loads import integrate_loads, wall_pressure
 from ..motion.moving_mesh import MovingMesh, Poses
-from ..motion.watch import Decision
+from ..motion.watch import Decision, WatchSettings
 from ..preprocess import SYMMETRY, WALL
 from ..residual import SpatialOperator
 from ..settings import operator_options, steady_settings
@@ -53,10 +53,11 @@ class Timers:
 
 class CoupledFlow:
     """One run's flow. mesher(poses) -> RawMesh; poses: body -> (CM world m, quaternion
-    (w, x, y, z) scalar first) at t0; dt: the coupling step, s."""
+    (w, x, y, z) scalar first) at t0; dt: the coupling step, s; watch: when to remesh
+    (motion/watch.py; default its defaults)."""
 
     def __init__(self, scenario: dict, mesher: Callable, poses: Poses, dt: float,
-                 settings: CoupledSettings):
+                 settings: CoupledSettings, watch: WatchSettings | None = None):
         cfd = scenario.get("cfd", {})
         self.scenario, self.settings, self.dt = scenario, settings, dt
         self.free_stream = free_stream_from_flow(scenario["flow"])
@@ -64,7 +65,7 @@ class CoupledFlow:
         self.steady = steady_settings(cfd)
         self.timers = Timers()
         started = time.perf_counter()
-        self.moving = MovingMesh(mesher, poses)
+        self.moving = MovingMesh(mesher, poses, watch=watch)
         self.timers.remesh_s += time.perf_counter() - started
         self.U = np.tile(self.free_stream.conservative(), (self.moving.mesh.n_cells, 1))
         self._restart()
