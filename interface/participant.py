@@ -251,10 +251,10 @@ class ParticipantRunner:
     def _linger(self) -> None:
         deadline = time.monotonic() + self.participant.linger_s
         while not self.participant.settled() and (left := deadline - time.monotonic()) > 0:
-            try:
-                self._handle(self.queue.get(timeout=left))
+            try:  # poll: settled() may turn true with time alone (a quiet bus)
+                self._handle(self.queue.get(timeout=min(left, 0.05)))
             except queue.Empty:
-                return
+                continue
 
     def _handle(self, item: _Pending) -> str | None:
         if item.kind == "alive":

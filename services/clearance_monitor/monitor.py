@@ -27,6 +27,7 @@ class ClearanceMonitor(Participant):
     writes = ("monitor/clearance/*", "events/clearance_monitor")
     observer = True
     software = "jettison clearance monitor"
+    linger_s = 2.0  # the final status may overtake the last states: wait for them
 
     def setup(self, run: RunContext) -> None:
         self.run = run
@@ -35,6 +36,11 @@ class ClearanceMonitor(Participant):
         self.states: dict[str, dict] = {}
         self.minimum: dict[str, tuple[float, float]] = {}  # pair -> (distance, t)
         self.warned: set[str] = set()
+        self.last_t: dict[str, float] = {}
+
+    def settled(self) -> bool:
+        """Every pair has been checked at t_end."""
+        return all(self.last_t.get(pair, -1.0) >= self.run.t_end - 1e-9 for pair in self.pairs)
 
     def on_sample(self, suffix: str, payload: bytes) -> None:
         state = messages.decode(payload)
@@ -51,6 +57,7 @@ class ClearanceMonitor(Participant):
         sa, sb = self.states[a], self.states[b]
         distance = clearance(pose(sa), pose(sb))
         step, t = sa["step"], sa["t"]
+        self.last_t[pair] = t
         if pair not in self.minimum or distance < self.minimum[pair][0]:
             self.minimum[pair] = (distance, t)
         self.run.publish(monitor_topic(pair), messages.make(

@@ -25,7 +25,8 @@ log = logging.getLogger("jettison.recorder")
 
 VERSIONED = ("jettison", "eclipse-zenoh", "msgpack", "mcap", "numpy", "scipy", "numba", "dartpy",
              "gmsh")
-CHUNK_BYTES = 256 * 1024  # small chunks: less is lost if the recorder itself is killed
+CHUNK_BYTES = 256 * 1024
+QUIET_NS = 300_000_000  # after the end, 0.3 s without a message means nothing is in flight  # small chunks: less is lost if the recorder itself is killed
 
 
 def software_versions() -> dict[str, str]:
@@ -52,6 +53,7 @@ class Recorder(Participant):
         self.channel_ids: dict[str, int] = {}
         self.received: dict[str, int] = {}
         self.expected: dict[str, int] | None = None
+        self.last_received_ns = 0
 
     def setup(self, run: RunContext) -> None:
         self.run = run
@@ -63,7 +65,7 @@ class Recorder(Participant):
         self.writer.add_metadata("software", software_versions())
 
     def on_sample(self, suffix: str, payload: bytes) -> None:
-        received_ns = time.time_ns()
+        received_ns = self.last_received_ns = time.time_ns()
         message = messages.decode(payload)
         channel = self._channel(suffix, message.get("schema", ""))
         self.received[suffix] = self.received.get(suffix, 0) + 1
@@ -95,7 +97,10 @@ class Recorder(Participant):
                 if self.received.get(k, 0) < n}
 
     def settled(self) -> bool:
-        return self.expected is not None and not self.missing()
+        """Every counted message is in, and the bus has been quiet for a moment: observers
+        (monitors) publish outside the lockstep and nobody counts their messages."""
+        quiet = time.time_ns() - self.last_received_ns > QUIET_NS
+        return self.expected is not None and not self.missing() and quiet
 
     def teardown(self, status: str) -> None:
         self.close(status)
