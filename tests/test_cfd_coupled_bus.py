@@ -43,7 +43,8 @@ def loads(run):
     out: dict[int, dict] = {}
     for rec in read_messages(run.run_dir / "run.mcap", ["loads/*"]):
         m = rec.message
-        out.setdefault(m["step"], {})[m["body"]] = (np.asarray(m["force_world"]), np.asarray(m["moment_world"]))
+        pair = (np.asarray(m["force_world"]), np.asarray(m["moment_world"]))
+        out.setdefault(m["step"], {})[m["body"]] = pair
     return out
 
 
@@ -77,8 +78,8 @@ def test_boosters_mirror_each_other(loads):
         scale = np.linalg.norm(fr)
         np.testing.assert_allclose(fl, MIRROR_Y * fr, atol=0.03 * scale, err_msg=f"step {step}")
         assert abs(ml[2] + mr[2]) < 0.03 * scale * length, step
-    (fr0, mr0), (fl0, ml0) = loads[-1]["booster_right"], loads[-1]["booster_left"]
-    (fr, mr), (fl, ml) = loads[4]["booster_right"], loads[4]["booster_left"]
+    (fr0, _), (fl0, _) = loads[-1]["booster_right"], loads[-1]["booster_left"]
+    (fr, _), (fl, _) = loads[4]["booster_right"], loads[4]["booster_left"]
     d_right, d_left = fr - fr0, fl - fl0
     bound = 0.1 * max(np.abs(d_right).max(), np.abs(d_left).max()) + 2e-3 * np.linalg.norm(fr0)
     np.testing.assert_allclose(d_left, MIRROR_Y * d_right, atol=bound)

@@ -82,7 +82,8 @@ class CoupledFlow:
             self.op, DualTimeSettings(dt=self.dt, subiteration_drop=s.dual_drop,
                                       max_subiterations=s.dual_subiterations, cfl=s.dual_cfl,
                                       omega=self.steady.omega),
-            self.U, self.operator_options["venkat_k"], self.operator_options["limiter_length"])
+            self.U, self.operator_options["venkat_k"], self.operator_options["limiter_length"],
+            predictor=s.dual_predictor)
 
     # -- t0
     def converge_steady(self, progress=None) -> dict:
@@ -102,7 +103,8 @@ class CoupledFlow:
     def advance(self, poses_next: Poses, dt: float) -> list[dict]:
         """U to t + dt with the bodies at poses_next; returns the remeshes done (records)."""
         if abs(dt - self.dt) > 1e-12 * self.dt:
-            raise CfdInputError(f"the coupled CFD needs a constant coupling step: {dt!r} s after {self.dt!r} s")
+            raise CfdInputError(f"the coupled CFD needs a constant coupling step: "
+                                f"{dt!r} s after {self.dt!r} s")
         started = time.perf_counter()
         step = self.moving.advance(poses_next, dt, "bdf2")
         self.timers.motion_s += time.perf_counter() - started

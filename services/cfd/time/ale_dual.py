@@ -12,7 +12,13 @@ step is the one the ALE geometry was made for (BDF1 on the first step of a mesh)
 
 `AleDualTimeStepper.step(U, ale_step)` moves the operator onto the step's geometry
 (normals, areas, centroids, least-squares weights, limiter eps², grid speeds), then
-runs the sub-iterations of DualTimeStepper.
+runs the sub-iterations of DualTimeStepper, started from a predictor: U^n (default)
+or the linear extrapolation of V U from t^{n-1} and t^n. The end point is the same
+(the sub-iterations solve R* = 0). Measured on the standard case (draft, second
+order, 30 steps of a 300 m/s² separation, booster side force against 40
+sub-iterations): with 10 sub-iterations the extrapolation cuts the largest error
+from 63 N to 49 N, but with 5 or fewer it amplifies the unconverged part (1100 N);
+hence U^n by default.
 """
 
 from __future__ import annotations
@@ -25,6 +31,11 @@ from ..motion.gcl import AleStep
 from ..preprocess import FVMesh
 from ..residual import SpatialOperator
 from .dual import DualTimeSettings, DualTimeStepper, StepStats
+from .steady import density_residual_norm
+
+# Start of the sub-iterations: U^n ("previous") or the linear extrapolation in time of
+# V U from t^{n-1}, t^n ("extrapolate"; U^n on the first step of a mesh).
+PREDICTORS = ("previous", "extrapolate")
 
 
 def update_geometry(op: SpatialOperator, mesh: FVMesh, venkat_k: float, limiter_length: float) -> None:
@@ -44,8 +55,11 @@ class AleDualTimeStepper(DualTimeStepper):
     """
 
     def __init__(self, op: SpatialOperator, settings: DualTimeSettings, U: np.ndarray,
-                 venkat_k: float = 0.05, limiter_length: float = 1.0):
+                 venkat_k: float = 0.05, limiter_length: float = 1.0, predictor: str = "previous"):
+        if predictor not in PREDICTORS:
+            raise ValueError(f"[cfd] dual_predictor = {predictor!r}; choose one of {list(PREDICTORS)}")
         super().__init__(op, settings, U)
+        self.predictor = predictor
         self.venkat_k, self.limiter_length = venkat_k, limiter_length
         self.ale: AleStep | None = None
 
@@ -70,4 +84,39 @@ class AleDualTimeStepper(DualTimeStepper):
         self.op.face_vgn[:] = ale_step.face_vgn
         if ale_step.scheme == "bdf1":
             self.previous = None
-        return super().step(U)
+        return self._subiterate(U)
+
+    def _subiterate(self, U: np.ndarray) -> StepStats:
+        """DualTimeStepper.step's loop, started from the predictor (below) instead of U^n."""
+        s, op = self.settings, self.op
+        Un = U.copy()
+        if self.predictor == "extrapolate" and self.previous is not None:
+            _extrapolate(U, Un, self.previous, self.ale, op.gamma)
+        R = self.inner.R
+        norm0, drop, used = None, 0.0, 0
+        for used in range(1, s.max_subiterations + 1):  # noqa: B007 (reported after the loop)
+            op.residual(U, R)
+            Rstar, c = self._unsteady_residual(U, Un, self.previous, R)
+            norm = density_residual_norm(Rstar, op.mesh.cell_volume)
+            norm0 = norm0 or max(norm, 1e-300)
+            drop = float(np.log10(norm0 / max(norm, 1e-300)))
+            if drop >= s.subiteration_drop:
+                break
+            diagonal = op.spectral * (1.0 / s.cfl + 0.5 * s.omega) + c * op.mesh.cell_volume / s.dt
+            self.inner.implicit_update(U, Rstar, diagonal)
+        self.previous = Un
+        self.time += s.dt
+        return StepStats(subiterations=used, drop=drop)
+
+
+def _extrapolate(U, Un, Unm1, ale: AleStep, gamma: float) -> None:
+    """U = (2 V^n U^n - V^{n-1} U^{n-1}) / V^{n+1}: the conserved amounts V U continued
+    linearly in time; cells where that would make rho or p non-positive keep U^n."""
+    v_old, v_new = ale.volume_old[:, None], ale.volume_new[:, None]
+    v_older = ale.volume_older[:, None] if ale.volume_older is not None else v_old
+    guess = (2.0 * v_old * Un - v_older * Unm1) / v_new
+    rho = guess[:, 0]
+    kinetic = 0.5 * np.einsum("cx,cx->c", guess[:, 1:4], guess[:, 1:4]) / np.where(rho > 0.0, rho, 1.0)
+    p = (gamma - 1.0) * (guess[:, 4] - kinetic)
+    ok = (rho > 0.0) & (p > 0.0)
+    U[ok] = guess[ok]
