@@ -5,7 +5,8 @@ bodies {NAME: {t, position, velocity, angular_velocity, yaw_deg}} where position
 velocity are the CM's relative to the reference body (the core where there is one,
 else the world) in that body's frame, angular_velocity the body rates (p, q, r) in
 rad/s in the body's own frame, all at the final time; min_clearance {"A-B":
-{value, t}}; recording {complete, messages}.
+{value, t}}; recording {complete, messages}; timing {<participant>_s: wall time
+spent in its steps}; remeshes (the number of remesh events).
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ WORLD_STATE = {"position_world": np.zeros(3), "velocity_world": np.zeros(3),
 
 
 def _collect(mcap_path: Path) -> dict:
-    found = {"states": {}, "events": [], "clearance": {}, "steps": set(), "count": 0}
+    found = {"states": {}, "events": [], "clearance": {}, "steps": set(), "count": 0,
+             "compute_s": {}}
     for rec in read_messages(mcap_path):
         found["count"] += 1
         m, suffix = rec.message, rec.suffix
@@ -37,6 +39,9 @@ def _collect(mcap_path: Path) -> dict:
                 found["clearance"][m["pair"]] = {"value": m["distance"], "t": m["t"]}
         elif suffix == topics.STEP:
             found["steps"].add(m["step"])
+        elif topics.matches("participants/*/done", suffix):
+            name = suffix.split("/")[1]
+            found["compute_s"][name] = found["compute_s"].get(name, 0.0) + m["compute_s"]
     return found
 
 
@@ -66,6 +71,9 @@ def build(mcap_path: Path, scenario: dict, status: str, error: str, wall_s: floa
     out["events"] = sorted(found["events"], key=lambda e: e["t"])
     out["min_clearance"] = found["clearance"]
     out["recording"] = {"complete": is_complete(mcap_path), "messages": found["count"]}
+    # Wall time inside each participant's steps; the rest of the run is start-up and the bus.
+    out["timing"] = {f"{name}_s": round(v, 3) for name, v in sorted(found["compute_s"].items())}
+    out["remeshes"] = sum(1 for e in found["events"] if e["kind"] == "remesh")
     return out
 
 
