@@ -77,12 +77,13 @@ def main() -> None:
     parser.add_argument("--coupling", default="dual_time", choices=("dual_time", "quasi_steady"))
     parser.add_argument("--subiterations", type=int, default=10)
     parser.add_argument("--cache", action="store_true", help="reuse a cached steady t0 flow")
+    parser.add_argument("--out", default=None, help="keep the run folder here (default: a temporary one)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench_coupled.toml"
         path.write_text(scenario_text(args))
         started = time.perf_counter()
-        result = Launcher(path, Path(tmp) / "run", show_progress=False).run()
+        result = Launcher(path, args.out or Path(tmp) / "run", show_progress=False).run()
         wall = time.perf_counter() - started
         if result.status != "completed":
             raise SystemExit(f"run failed: {result.error}")
