@@ -6,6 +6,7 @@ in a light module (no heavy imports) and collected in SECTIONS below.
 
 from __future__ import annotations
 
+from jettison.services.cfd.coupled.scenario_keys import COUPLED_KEYS as CFD_COUPLED_KEYS
 from jettison.services.cfd.scenario_keys import SOLVER_KEYS as CFD_SOLVER_KEYS
 
 from .spec import (
@@ -143,6 +144,7 @@ CFD = Table({
     "farfield_downstream": Key("float", None, (positive,), "m behind the rearmost base"),
     "farfield_lateral": Key("float", None, (positive,), "m, half-width of the box"),
     **CFD_SOLVER_KEYS,
+    **CFD_COUPLED_KEYS,
 }, optional=True)
 
 SAFETY = Table({
