@@ -14,8 +14,7 @@ step is the one the ALE geometry was made for (BDF1 on the first step of a mesh)
 (normals, areas, centroids, least-squares weights, limiter eps², grid speeds), then
 runs the sub-iteration loop of DualTimeStepper (repeated here to start it from a
 predictor): U^n (default) or the linear extrapolation of V U from t^{n-1} and t^n.
-The end point is the same
-(the sub-iterations solve R* = 0). Measured on the standard case (draft, second
+The end point is the same (the sub-iterations solve R* = 0). Measured on the standard case (draft, second
 order, 30 steps of a 300 m/s² separation, booster side force against 40
 sub-iterations): with 10 sub-iterations the extrapolation cuts the largest error
 from 63 N to 49 N, but with 5 or fewer it amplifies the unconverged part (1100 N);
