@@ -25,8 +25,8 @@ log = logging.getLogger("jettison.recorder")
 
 VERSIONED = ("jettison", "eclipse-zenoh", "msgpack", "mcap", "numpy", "scipy", "numba", "dartpy",
              "gmsh")
-CHUNK_BYTES = 256 * 1024
-QUIET_NS = 300_000_000  # after the end, 0.3 s without a message means nothing is in flight  # small chunks: less is lost if the recorder itself is killed
+CHUNK_BYTES = 256 * 1024  # small chunks: less is lost if the recorder itself is killed
+QUIET_NS = 300_000_000  # after the end, 0.3 s without a message means nothing is in flight
 
 
 def software_versions() -> dict[str, str]:
