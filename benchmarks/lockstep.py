@@ -94,6 +94,8 @@ def per_step_figures(mcap: Path, steps: int, n_stages: int) -> dict:
     done_steps: dict[str, int] = {}
     for rec in read_messages(mcap, topics_=[topics.STEP, "participants/*/done"]):
         m = rec.message
+        if m["step"] < 0:
+            continue  # the initial stage (step -1) is not a coupling step
         if rec.suffix == topics.STEP:
             commands += 1
             first_command_ns[m["step"]] = min(first_command_ns.get(m["step"], m["sent_ns"]),
