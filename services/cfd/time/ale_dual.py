@@ -12,8 +12,8 @@ step is the one the ALE geometry was made for (BDF1 on the first step of a mesh)
 
 `AleDualTimeStepper.step(U, ale_step)` moves the operator onto the step's geometry
 (normals, areas, centroids, least-squares weights, limiter eps², grid speeds), then
-runs the sub-iteration loop of DualTimeStepper (repeated here to start it from a
-predictor): U^n (default) or the linear extrapolation of V U from t^{n-1} and t^n.
+runs DualTimeStepper's sub-iterations from a predictor: U^n (default) or the linear
+extrapolation of V U from t^{n-1} and t^n.
 The end point is the same (the sub-iterations solve R* = 0). Measured on the standard case (draft, second
 order, 30 steps of a 300 m/s² separation, booster side force against 40
 sub-iterations): with 10 sub-iterations the extrapolation cuts the largest error
@@ -31,7 +31,6 @@ from ..motion.gcl import AleStep
 from ..preprocess import FVMesh
 from ..residual import SpatialOperator
 from .dual import DualTimeSettings, DualTimeStepper, StepStats
-from .steady import density_residual_norm
 
 # Start of the sub-iterations: U^n ("previous") or the linear extrapolation in time of
 # V U from t^{n-1}, t^n ("extrapolate"; U^n on the first step of a mesh).
@@ -84,29 +83,11 @@ class AleDualTimeStepper(DualTimeStepper):
         self.op.face_vgn[:] = ale_step.face_vgn
         if ale_step.scheme == "bdf1":
             self.previous = None
-        return self._subiterate(U)
+        return super().step(U)
 
-    def _subiterate(self, U: np.ndarray) -> StepStats:
-        """DualTimeStepper.step's loop, started from the predictor (below) instead of U^n."""
-        s, op = self.settings, self.op
-        Un = U.copy()
+    def _predict(self, U: np.ndarray, Un: np.ndarray) -> None:
         if self.predictor == "extrapolate" and self.previous is not None:
-            _extrapolate(U, Un, self.previous, self.ale, op.gamma)
-        R = self.inner.R
-        norm0, drop, used = None, 0.0, 0
-        for used in range(1, s.max_subiterations + 1):  # noqa: B007 (reported after the loop)
-            op.residual(U, R)
-            Rstar, c = self._unsteady_residual(U, Un, self.previous, R)
-            norm = density_residual_norm(Rstar, op.mesh.cell_volume)
-            norm0 = norm0 or max(norm, 1e-300)
-            drop = float(np.log10(norm0 / max(norm, 1e-300)))
-            if drop >= s.subiteration_drop:
-                break
-            diagonal = op.spectral * (1.0 / s.cfl + 0.5 * s.omega) + c * op.mesh.cell_volume / s.dt
-            self.inner.implicit_update(U, Rstar, diagonal)
-        self.previous = Un
-        self.time += s.dt
-        return StepStats(subiterations=used, drop=drop)
+            _extrapolate(U, Un, self.previous, self.ale, self.op.gamma)
 
 
 def _extrapolate(U, Un, Unm1, ale: AleStep, gamma: float) -> None:

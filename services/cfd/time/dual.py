@@ -53,8 +53,16 @@ class DualTimeStepper:
 
     def step(self, U: np.ndarray) -> StepStats:
         """U (in place) from U^n to U^{n+1}; returns the sub-iterations used and the drop."""
-        s, op = self.settings, self.op
         Un = U.copy()
+        self._predict(U, Un)
+        return self._subiterate(U, Un)
+
+    def _predict(self, U: np.ndarray, Un: np.ndarray) -> None:
+        """The start of the sub-iterations, in U: U^n here; subclasses may extrapolate."""
+
+    def _subiterate(self, U: np.ndarray, Un: np.ndarray) -> StepStats:
+        """Pseudo-time LU-SGS iterations on R*(U) = 0 from the predicted U."""
+        s, op = self.settings, self.op
         R = self.inner.R
         norm0, drop, used = None, 0.0, 0
         for used in range(1, s.max_subiterations + 1):  # noqa: B007 (reported after the loop)
