@@ -8,7 +8,7 @@ from collections import Counter, defaultdict
 import numpy as np
 import pytest
 from mcap.reader import make_reader
-from tools_runs import short_standard_run, write_run
+from tools_runs import short_standard_run, still_state, write_run
 
 from jettison.interface.mcap_reader import read_messages
 from jettison.interface.shapes import revolution_from_scenario
@@ -153,11 +153,7 @@ def test_load_arrows_from_a_synthetic_run(tmp_path):
     msgs = []
     for n, force in enumerate(([0.0, 100.0, 0.0], [0.0, 0.0, 400.0])):
         t = 0.1 * (n + 1)
-        msgs.append(("state/b", "jettison.BodyState", n, t, {
-            "body": "b", "position_world": [t, 2.0, 0], "orientation_wxyz": [1, 0, 0, 0],
-            "velocity_world": [1, 0, 0], "angular_velocity_world": [0, 0, 0],
-            "angular_velocity_body": [0, 0, 0], "acceleration_world": [0, 0, 0],
-            "angular_acceleration_world": [0, 0, 0]}))
+        msgs.append(("state/b", "jettison.BodyState", n, t, still_state("b", [t, 2.0, 0])))
         msgs.append(("loads/b", "jettison.BodyLoads", n, t, {
             "body": "b", "force_world": force, "moment_world": [0.0, 0.0, 0.0]}))
     path = write_run(tmp_path / "loads.mcap", scenario, msgs)

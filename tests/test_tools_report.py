@@ -13,7 +13,7 @@ from html.parser import HTMLParser
 
 import numpy as np
 import pytest
-from tools_runs import falling_point_run, short_standard_run, write_run
+from tools_runs import falling_point_run, short_standard_run, still_state, write_run
 
 from jettison.interface.frames import quat_to_matrix
 from jettison.interface.mcap_reader import read_messages
@@ -197,11 +197,7 @@ def _synthetic_with_loads_and_fields(path):
     msgs = []
     for n in range(3):
         t = 0.1 * (n + 1)
-        msgs.append(("state/b", "jettison.BodyState", n, t, {
-            "body": "b", "position_world": [t, 0, 0], "orientation_wxyz": [1, 0, 0, 0],
-            "velocity_world": [1, 0, 0], "angular_velocity_world": [0, 0, 0],
-            "angular_velocity_body": [0, 0, 0], "acceleration_world": [0, 0, 0],
-            "angular_acceleration_world": [0, 0, 0]}))
+        msgs.append(("state/b", "jettison.BodyState", n, t, still_state("b", [t, 0, 0])))
         msgs.append(("loads/b", "jettison.BodyLoads", n, t, {
             "body": "b", "force_world": [10.0 * n, -3.0, 0.5], "moment_world": [0.0, 0.0, 2.0 * n]}))
     points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], float)

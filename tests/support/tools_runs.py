@@ -61,3 +61,11 @@ def write_run(path: Path, scenario: dict, bodies: list[tuple[str, str, int, floa
         recorder.on_sample(suffix, messages.encode(message))
     recorder.close("completed")
     return path
+
+
+def still_state(body: str, position_world) -> dict:
+    """A BodyState body for synthetic runs: unrotated, moving at 1 m/s along x."""
+    return {"body": body, "position_world": list(position_world),
+            "orientation_wxyz": [1, 0, 0, 0], "velocity_world": [1, 0, 0],
+            "angular_velocity_world": [0, 0, 0], "angular_velocity_body": [0, 0, 0],
+            "acceleration_world": [0, 0, 0], "angular_acceleration_world": [0, 0, 0]}
