@@ -1,9 +1,14 @@
 """`jettison aero-table build`: fill a table from our own CFD's steady solutions.
 
 Every grid point places the boosters as mirror images at that pose relative to the
-core, meshes the configuration (gmsh, the scenario's preset), converges the steady
-flow and records each booster's force and moment about its CM. Points are solved
-in parallel processes; the table file records its provenance.
+core. Poses where a booster comes closer to another body than
+feasibility.MIN_CLEARANCE_M are marked infeasible before any meshing; every other
+point is meshed (gmsh, the chosen preset), its steady flow converged with the
+scenario's [cfd] settings, and each booster's force and moment about its CM
+recorded. A point the mesher or the solver refuses is marked infeasible too, with
+the reason in the provenance. Infeasible nodes are filled by
+feasibility.fill_infeasible (the nearest feasible node outward in dy). Points are
+solved in parallel processes; the table file records its provenance.
 """
 
 from __future__ import annotations
@@ -11,13 +16,18 @@ from __future__ import annotations
 import hashlib
 import json
 import multiprocessing
+import subprocess
 import time
 from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 
+from .feasibility import MIN_CLEARANCE_M, PoseClearance, fill_infeasible
 from .table import AXES, AeroTable
+
+FILL_RULE = ("an infeasible node takes the loads of the first feasible node at larger dy in "
+             "its (dx, yaw) column, else of the feasible node nearest in grid index distance")
 
 SPEC_HELP = "axis=start:stop:count,... over dx (m), dy (m), yaw (deg), e.g. dx=0:1:3,dy=0:0.5:3,yaw=0:4:3"
 
@@ -59,18 +69,33 @@ def poses_at(scenario: dict, point: dict[str, float]) -> dict[str, tuple[np.ndar
     return poses
 
 
-def solve_point(task: tuple[dict, dict, str]) -> dict[str, tuple[list, list]]:
-    """Steady loads of every tabulated body at one grid point (runs in a worker)."""
+def solve_point(task: tuple[dict, dict, str]) -> dict:
+    """Steady loads of every tabulated body at one grid point (runs in a worker):
+    {"loads": {body: (force, moment)}, "solve": {cells, iterations, residual_drop, wall_s}},
+    or {"refused": reason} when the mesher refuses the pose or the loads are not finite."""
+    from jettison.services.cfd.mesh.errors import MeshInputError
     from jettison.services.cfd.mesh.generate import generate_mesh
     from jettison.services.cfd.steady_case import solve_steady_on_mesh
 
     scenario, point, preset = task
     poses = poses_at(scenario, point)
-    result = solve_steady_on_mesh(scenario, generate_mesh(scenario, preset, poses),
-                                  progress=lambda _line: None)
+    try:
+        raw = generate_mesh(scenario, preset, poses)
+    except MeshInputError as error:
+        return {"refused": f"mesh: {error}"}
+    result = solve_steady_on_mesh(scenario, raw, progress=lambda _line: None)
+    loads = point_loads(scenario, poses, result["loads"])
+    if not np.all(np.isfinite([v for f, m in loads.values() for v in f + m])):
+        return {"refused": "solver: loads not finite"}
+    return {"loads": loads, "solve": {k: result[k] for k in
+                                      ("cells", "iterations", "residual_drop", "wall_s")}}
+
+
+def point_loads(scenario: dict, poses: dict, solved: dict) -> dict[str, tuple[list, list]]:
+    """Each posed body's (force, moment about its current CM) from the solver's loads."""
     out = {}
     for name, (position, _q) in poses.items():
-        loads = result["loads"][name]
+        loads = solved[name]
         force, moment_t0 = np.asarray(loads["force"]), np.asarray(loads["moment"])
         # The solver takes moments about the t = 0 CM; move them to the current CM.
         cm0 = np.asarray(scenario["bodies"][name]["cm_world"], float)
@@ -79,34 +104,78 @@ def solve_point(task: tuple[dict, dict, str]) -> dict[str, tuple[list, list]]:
     return out
 
 
-def build_table(scenario: dict, grid: dict[str, np.ndarray], preset: str, workers: int = 2,
-                progress=print) -> AeroTable:
+def feasibility_mask(scenario: dict, grid: dict[str, np.ndarray],
+                     min_clearance_m: float = MIN_CLEARANCE_M) -> tuple[np.ndarray, np.ndarray]:
+    """(clearance m, feasible) over the grid: the smallest clearance of the posed bodies."""
     shape = tuple(len(v) for v in grid.values())
-    nodes = list(np.ndindex(*shape))
-    tasks = [(scenario, {a: float(grid[a][i]) for a, i in zip(grid, idx, strict=True)}, preset)
-             for idx in nodes]
+    pose_clearance = PoseClearance(scenario)
+    clearance = np.zeros(shape)
+    for idx in np.ndindex(*shape):
+        clearance[idx] = pose_clearance(poses_at(scenario, grid_point(grid, idx)))
+    return clearance, clearance >= min_clearance_m
+
+
+def grid_point(grid: dict[str, np.ndarray], idx: tuple) -> dict[str, float]:
+    return {a: float(grid[a][i]) for a, i in zip(grid, idx, strict=True)}
+
+
+def build_table(scenario: dict, grid: dict[str, np.ndarray], preset: str, workers: int = 2,
+                progress=print, min_clearance_m: float = MIN_CLEARANCE_M) -> AeroTable:
+    shape = tuple(len(v) for v in grid.values())
+    clearance, feasible = feasibility_mask(scenario, grid, min_clearance_m)
+    nodes = [tuple(int(i) for i in idx) for idx in np.argwhere(feasible)]
+    progress(f"aero-table: {feasible.sum()} of {feasible.size} points feasible "
+             f"(clearance >= {min_clearance_m} m); solving those")
     bodies = tabulated_bodies(scenario)
-    force = {b: np.zeros((*shape, 3)) for b in bodies}
-    moment = {b: np.zeros((*shape, 3)) for b in bodies}
+    loads = {b: np.zeros((*shape, 6)) for b in bodies}
+    solves, refused = [], []
     started = time.monotonic()
+    tasks = [(scenario, grid_point(grid, idx), preset) for idx in nodes]
     with multiprocessing.get_context("spawn").Pool(workers) as pool:
-        for done, (idx, loads) in enumerate(zip(nodes, pool.imap(solve_point, tasks), strict=True), 1):
-            for b, (f, m) in loads.items():
-                force[b][idx], moment[b][idx] = f, m
+        for done, (idx, out) in enumerate(zip(nodes, pool.imap(solve_point, tasks), strict=True), 1):
+            point = grid_point(grid, idx)
+            if "refused" in out:
+                feasible[idx] = False
+                refused.append({"point": point, "reason": out["refused"]})
+                progress(f"aero-table: point {point} refused: {out['refused']}")
+            else:
+                for b, (f, m) in out["loads"].items():
+                    loads[b][idx] = np.concatenate([f, m])
+                solves.append({"point": point, **out["solve"]})
             elapsed = time.monotonic() - started
             progress(f"aero-table: {done}/{len(nodes)} points, {elapsed:.0f} s, "
                      f"about {elapsed * (len(nodes) - done) / done:.0f} s left")
-    return AeroTable(grid, force, moment, bodies, provenance(scenario, grid, preset))
+    loads = {b: fill_infeasible(v, feasible, AXES.index("dy_m")) for b, v in loads.items()}
+    info = provenance(scenario, grid, preset) | {
+        "feasibility": {"min_clearance_m": min_clearance_m, "fill": FILL_RULE,
+                        "feasible_points": int(feasible.sum()), "points": int(feasible.size),
+                        "clearance_m": np.round(clearance, 5).tolist(), "refused": refused},
+        "solves": solves, "build_s": round(time.monotonic() - started, 1)}
+    return AeroTable(grid, {b: v[..., :3] for b, v in loads.items()},
+                     {b: v[..., 3:] for b, v in loads.items()}, bodies, info, feasible)
 
 
 def provenance(scenario: dict, grid: dict, preset: str) -> dict:
     body = json.dumps({k: v for k, v in scenario.items() if k != "meta"}, sort_keys=True)
     return {"scenario": scenario["run"]["name"], "scenario_files": scenario["meta"]["files"],
             "scenario_sha256": hashlib.sha256(body.encode()).hexdigest(),
-            "mesh_preset": preset, "flow": scenario.get("flow"),
+            "mesh_preset": preset, "flow": scenario.get("flow"), "cfd": scenario.get("cfd"),
             "grid": {k: v.tolist() for k, v in grid.items()},
-            "solver": f"jettison {metadata.version('jettison')} cfd",
+            "solver": f"jettison {metadata.version('jettison')} cfd", "source": source_revision(),
             "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+
+
+def source_revision() -> dict | None:
+    """The git commit of this checkout and whether its CFD sources differ from it."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
+                                text=True, check=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "services/cfd"], cwd=root,
+                               capture_output=True, text=True, check=True, timeout=10).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None  # not a git checkout (an installed package): the version says enough
+    return {"commit": commit, "cfd_modified": sorted(line[3:] for line in dirty.splitlines())}
 
 
 def add_cli(subparsers) -> None:
@@ -130,6 +199,9 @@ def _cmd_build(args) -> int:
     table = build_table(scenario, grid, preset, args.workers,
                         progress=lambda line: print(line, flush=True))
     table.save(Path(args.out))
-    print(json.dumps({"out": args.out, "points": int(np.prod([len(v) for v in grid.values()])),
-                      "bodies": table.bodies}))
+    feasibility = table.provenance["feasibility"]
+    print(json.dumps({"out": args.out, "points": feasibility["points"],
+                      "feasible_points": feasibility["feasible_points"],
+                      "refused_points": len(feasibility["refused"]),
+                      "build_s": table.provenance["build_s"], "bodies": table.bodies}))
     return 0

@@ -4,6 +4,10 @@ It uses nothing but `jettison.interface` (and numpy/scipy): it reads the bodies'
 states, places each tabulated body in the table by its pose relative to the
 reference body, and publishes its interpolated force and moment on loads/<body>.
 Options: `table` (the file, relative to the scenario file that names it).
+
+Events on events/aero_table, once per body each: `aero_table_clamped` when a pose
+leaves the grid (the load is the edge's), `aero_table_infeasible` when a load is
+interpolated from a grid node marked infeasible (its loads are filled, not solved).
 """
 
 from __future__ import annotations
@@ -43,7 +47,7 @@ class AeroTableProvider(Participant):
         bodies = run.scenario["bodies"]
         ref_cm = np.asarray(bodies[self.reference]["cm_world"], float)
         self.initial = {b: np.asarray(bodies[b]["cm_world"], float) - ref_cm for b in self.table.bodies}
-        self.outside: set[str] = set()
+        self.reported: set[tuple[str, str]] = set()  # (event kind, body)
 
     def step(self, t: float, dt: float, inputs: Inputs) -> dict:
         ref = inputs[topics.state(self.reference)]
@@ -58,11 +62,21 @@ class AeroTableProvider(Participant):
             out[topics.loads(body)] = messages.make(
                 "jettison.BodyLoads", body=body, force_world=rotation @ force,
                 moment_world=rotation @ moment)
-            if outside and body not in self.outside:
-                self.outside.add(body)
-                events.append(messages.make(
-                    "jettison.Event", kind="aero_table_clamped", name=body, event_t=t + dt,
-                    bodies=[body], detail={k: float(v) for k, v in point.items()}))
+            if outside:
+                events += self._once("aero_table_clamped", body, t + dt, point)
+            infeasible = self.table.infeasible_support(point)
+            if len(infeasible):
+                events += self._once("aero_table_infeasible", body, t + dt, point,
+                                     infeasible_nodes=len(infeasible))
         if events:
             out[topics.events("aero_table")] = events
         return out
+
+    def _once(self, kind: str, body: str, t: float, point: dict, **extra) -> list[dict]:
+        """The event `kind` for `body`, the first time only."""
+        if (kind, body) in self.reported:
+            return []
+        self.reported.add((kind, body))
+        detail = {k: float(v) for k, v in point.items()} | extra
+        return [messages.make("jettison.Event", kind=kind, name=body, event_t=t,
+                              bodies=[body], detail=detail)]

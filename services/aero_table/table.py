@@ -9,6 +9,11 @@ Loads are stored per body as that body's own force (N) and moment about its CM (
 in the core frame, computed by the CFD at every grid point, both boosters placed as
 mirror images. Interpolation is multilinear; a pose outside the grid is clamped to
 its edge and reported (never silently extrapolated).
+
+`feasible` marks the grid nodes whose pose can exist (feasibility.py: every body
+clear of the others by a margin); the loads at the other nodes are filled by the
+builder's rule, and `infeasible_support` tells when an interpolated value leans on
+such a node. A table without a mask (older files) counts every node as feasible.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ class AeroTable:
     moment: dict[str, np.ndarray]  # body -> (*shape, 3) N m about the CM, core frame
     mirror: dict[str, float]  # body -> +1 or -1 (a body starting at y < 0)
     provenance: dict
+    feasible: np.ndarray | None = None  # bool over the grid; None: all feasible
 
     def __post_init__(self):
         grid = tuple(self.axes.values())
@@ -43,6 +49,11 @@ class AeroTable:
             if data.shape != (*shape, 6):
                 raise ValueError(f"table body {body}: loads of shape {data.shape}, grid {shape}")
             self._interp[body] = RegularGridInterpolator(grid, data, method="linear")
+        if self.feasible is None:
+            self.feasible = np.ones(shape, bool)
+        self.feasible = np.asarray(self.feasible, bool)
+        if self.feasible.shape != shape:
+            raise ValueError(f"table feasible mask of shape {self.feasible.shape}, grid {shape}")
 
     @property
     def bodies(self) -> list[str]:
@@ -62,10 +73,24 @@ class AeroTable:
         value = self._interp[body](x[None, :])[0]
         return value[:3], value[3:], outside
 
+    def infeasible_support(self, point: dict[str, float]) -> np.ndarray:
+        """Grid indices (n, ndim) of the infeasible nodes that carry weight in the
+        multilinear interpolation at `point` (clamped): the corners of its cell, less
+        those with zero weight (a point on a face or node uses only those nodes)."""
+        x, _ = self.clamp(point)
+        per_axis = []
+        for value, grid in zip(x, self.axes.values(), strict=True):
+            i = int(np.clip(np.searchsorted(grid, value, side="right") - 1, 0, len(grid) - 2))
+            w = (value - grid[i]) / (grid[i + 1] - grid[i])
+            per_axis.append([j for j, weight in ((i, 1.0 - w), (i + 1, w)) if weight > 0.0])
+        corners = np.array(np.meshgrid(*per_axis, indexing="ij")).reshape(len(x), -1).T
+        return corners[~self.feasible[tuple(corners.T)]]
+
     def save(self, path: str | Path) -> None:
         arrays = {f"axis:{k}": v for k, v in self.axes.items()}
         arrays |= {f"force:{b}": v for b, v in self.force.items()}
         arrays |= {f"moment:{b}": v for b, v in self.moment.items()}
+        arrays["feasible"] = self.feasible
         meta = {"provenance": self.provenance, "mirror": self.mirror, "axes": list(self.axes)}
         np.savez_compressed(path, meta=np.array(json.dumps(meta)), **arrays)
 
@@ -75,8 +100,10 @@ class AeroTable:
             meta = json.loads(str(f["meta"]))
             axes = {k: f[f"axis:{k}"] for k in meta["axes"]}
             bodies = [k.split(":", 1)[1] for k in f.files if k.startswith("force:")]
+            feasible = f["feasible"] if "feasible" in f.files else None
             return cls(axes, {b: f[f"force:{b}"] for b in bodies},
-                       {b: f[f"moment:{b}"] for b in bodies}, meta["mirror"], meta["provenance"])
+                       {b: f[f"moment:{b}"] for b in bodies}, meta["mirror"], meta["provenance"],
+                       feasible)
 
 
 def pose_coordinates(rel_position: np.ndarray, yaw_deg: float, initial_position: np.ndarray,
