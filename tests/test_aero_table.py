@@ -113,3 +113,85 @@ def test_grid_spec_and_mirrored_poses():
     # Mirror images: the same yaw magnitude, opposite sense; unit quaternions (w, x, y, z).
     assert qr[3] == pytest.approx(-ql[3]) and qr[0] == pytest.approx(ql[0])
     assert 2 * np.degrees(np.arcsin(qr[3])) == pytest.approx(2.0)
+
+
+def test_fill_rule_copies_the_first_feasible_node_outward_in_dy():
+    """The documented rule of feasibility.fill_infeasible, checked node by node: an
+    infeasible node takes the first feasible value at larger dy in its column; a column
+    with none outward takes the feasible node nearest in grid-index distance."""
+    from jettison.services.aero_table.feasibility import fill_infeasible
+
+    values = np.arange(2 * 4 * 3, dtype=float).reshape(2, 4, 3)[..., None]
+    feasible = np.ones((2, 4, 3), bool)
+    feasible[0, :2, 0] = False  # two nodes under a feasible one: both take dy index 2
+    feasible[1, 1:, 2] = False  # nothing feasible outward: the nearest, (1, 0, 2)
+    filled = fill_infeasible(values, feasible)
+    np.testing.assert_array_equal(filled[feasible], values[feasible])
+    assert filled[0, 0, 0, 0] == filled[0, 1, 0, 0] == values[0, 2, 0, 0]
+    for j in (1, 2, 3):
+        assert filled[1, j, 2, 0] == values[1, 0, 2, 0]
+    with pytest.raises(ValueError, match="no feasible"):
+        fill_infeasible(values, np.zeros_like(feasible))
+
+
+def masked_table(infeasible=(0, 0, 0)) -> AeroTable:
+    """The trilinear table with one infeasible node, given by its (dx, dy, yaw) index."""
+    feasible = np.ones(tuple(len(v) for v in AXES.values()), bool)
+    feasible[infeasible] = False
+    return AeroTable(dict(AXES), {"b": tabulate(trilinear)}, {"b": tabulate(trilinear)},
+                     {"b": 1.0}, {"source": "test"}, feasible)
+
+
+def test_infeasible_support_is_the_weighted_corners_that_are_infeasible(tmp_path):
+    """A node counts when it carries weight in the multilinear formula: inside the
+    cell at the grid's corner, yes; on the face opposite that node (its weight exactly
+    0), no; in another cell, no. The mask survives the file round trip."""
+    table = masked_table()
+    table.save(tmp_path / "m.npz")
+    table = AeroTable.load(tmp_path / "m.npz")
+    assert table.feasible.sum() == table.feasible.size - 1
+    inside = {"dx_m": -0.5, "dy_m": 0.2, "yaw_deg": -1.0}
+    np.testing.assert_array_equal(table.infeasible_support(inside), [[0, 0, 0]])
+    on_face = {"dx_m": 0.0, "dy_m": 0.2, "yaw_deg": -1.0}  # dx at node 1: node 0 weighs 0
+    assert len(table.infeasible_support(on_face)) == 0
+    assert len(table.infeasible_support({"dx_m": 1.5, "dy_m": 1.0, "yaw_deg": 5.0})) == 0
+    outside = {"dx_m": -5.0, "dy_m": -1.0, "yaw_deg": -9.0}  # clamped onto the node itself
+    np.testing.assert_array_equal(table.infeasible_support(outside), [[0, 0, 0]])
+    # A file from before the mask loads as all feasible.
+    np.savez(tmp_path / "old.npz", **{k: v for k, v in np.load(tmp_path / "m.npz").items()
+                                      if k != "feasible"})
+    assert AeroTable.load(tmp_path / "old.npz").feasible.all()
+
+
+def test_provider_reports_interpolation_from_an_infeasible_node_once_per_body(tmp_path):
+    """The provider's events for a body stepped twice through the infeasible cell, then
+    out of the grid: one aero_table_infeasible, one aero_table_clamped, and loads equal
+    to the table's interpolant (rotated into world: the core is unrotated here)."""
+    from jettison.interface import messages
+    from jettison.interface.participant import Inputs, RunContext
+    from jettison.services.aero_table.provider import AeroTableProvider
+
+    masked_table((0, 0, 1)).save(tmp_path / "m.npz")  # dx -1, dy 0, yaw 0
+    scenario = {"run": {"reference_body": "core"}, "meta": {"files": [str(tmp_path / "s.toml")]},
+                "bodies": {"core": {"cm_world": [0.0, 0.0, 0.0]}, "b": {"cm_world": [2.0, 1.0, 0.0]}}}
+    provider = AeroTableProvider()
+    provider.setup(RunContext(run_id="t", name="aero", scenario=scenario, t_start=0.0, t_end=1.0,
+                              dt=1e-3, stage=1, options={"table": "m.npz"}))
+
+    def state(body, position):
+        return messages.make("jettison.BodyState", **still_state(body, position))
+
+    seen = []
+    for step, x in enumerate([1.5, 1.6, 9.0]):  # dx -0.5, -0.4 (infeasible cell), 7 (outside)
+        inputs = Inputs({"state/core": state("core", [0, 0, 0]), "state/b": state("b", [x, 1.2, 0])})
+        out = provider.step(step * 1e-3, 1e-3, inputs)
+        seen += [(e["kind"], e["name"]) for e in out.get("events/aero_table", [])]
+        force, _, _ = provider.table.loads("b", {"dx_m": x - 2.0, "dy_m": 0.2, "yaw_deg": 0.0})
+        np.testing.assert_allclose(out["loads/b"]["force_world"], force, rtol=1e-12)
+    assert seen == [("aero_table_infeasible", "b"), ("aero_table_clamped", "b")]
+
+
+def still_state(body, position_world) -> dict:
+    from tools_runs import still_state as synthetic
+
+    return synthetic(body, position_world)
