@@ -49,3 +49,20 @@ def test_bad_cfd_keys_name_the_key(key, value):
     with pytest.raises(CfdInputError, match=key):
         operator_options({key: value})
         steady_settings({key: value})
+
+
+@pytest.mark.slow
+def test_standard_case_converges_six_orders_on_the_draft_mesh():
+    """Regression for the stall at 2.5 orders the face-neighbour gradients gave (their
+    unlimited scheme is unstable on tetrahedra: docs/numerics.md). With the vertex
+    stencil the second-order LU-SGS solve drops the density residual 6 orders; the
+    draft mesh needs about 1300 iterations, so 2000 leaves room for round-off-level
+    differences between machines without hiding a stall (which sits below 3 orders).
+    At convergence the two boosters, mirror images, carry mirror-image side forces: the
+    draft mesh is not symmetric in y, so to the discretisation error, which at a
+    converged state is a few percent of the side force (it was 70 % at the stall)."""
+    result = run_steady(_standard(iterations=2000, report_every=500), "draft", progress=lambda _l: None)
+    assert result["residual_drop"] >= 6.0
+    right, left = (np.array(result["loads"][b]["force"]) for b in ("booster_right", "booster_left"))
+    assert abs(right[1] + left[1]) < 0.05 * abs(right[1])
+    assert abs(right[0] - left[0]) < 0.1 * abs(right[0])

@@ -6,7 +6,10 @@ Normals point out of the fluid; v_g is the face's normal grid speed.
 
 - wall (slip, moving): the mirror state relative to the wall, u_g = u - 2 (u·n - v_g) n,
   same rho and p. The Riemann problem is then symmetric, its contact speed is the
-  wall's: no mass crosses, the momentum flux is p* n, the energy flux p* v_g.
+  wall's: no mass crosses, the momentum flux is p* n, the energy flux p* v_g. p* is
+  the exact solution of that problem (`wall_pressure`), not an approximate Riemann
+  solver's estimate: HLLC's linearised p* = p - rho a |q| goes negative in the strong
+  expansion round a flat base, where the exact rarefaction value stays positive.
 - symmetry: the same mirror with v_g = 0.
 - farfield: characteristic (Riemann-invariant) state. Supersonic inflow takes the free
   stream, supersonic outflow the interior; subsonic uses R+ = q_i + 2 a_i/(gamma-1)
@@ -44,6 +47,29 @@ def _farfield(r, u, v, w, p, nx, ny, nz, vgn, winf, gamma):
     pb = rb * ab * ab / gamma
     dq = qb + vgn - (ur * nx + vr * ny + wr * nz)
     return rb, ur + dq * nx, vr + dq * ny, wr + dq * nz, pb
+
+
+@njit(cache=True, inline="always")
+def wall_pressure(r, u, v, w, p, nx, ny, nz, vgn, gamma):
+    """Exact p* of the Riemann problem between a state and its mirror in a wall moving
+    at normal speed vgn: the state meets the wall at q = u·n - vgn (n out of the fluid).
+
+    q >= 0 (into the wall): a reflected shock, (p* - p)^2 A = q^2 (p* + B) with
+    A = 2/((gamma+1) rho), B = (gamma-1) p/(gamma+1), solved in closed form.
+    q < 0 (away from it): a rarefaction, p* = p (1 + (gamma-1) q / (2a))^(2 gamma/(gamma-1)),
+    zero (vacuum) once -q reaches 2a/(gamma-1) (Toro 2009, sections 4.2-4.3).
+    """
+    q = u * nx + v * ny + w * nz - vgn
+    if q >= 0.0:
+        a_coef = 2.0 / ((gamma + 1.0) * r)
+        b_coef = (gamma - 1.0) / (gamma + 1.0) * p
+        q2 = q * q
+        return p + (q2 + (q2 * q2 + 4.0 * a_coef * q2 * (p + b_coef)) ** 0.5) / (2.0 * a_coef)
+    a = (gamma * p / r) ** 0.5
+    base = 1.0 + 0.5 * (gamma - 1.0) * q / a
+    if base <= 0.0:
+        return 0.0
+    return p * base ** (2.0 * gamma / (gamma - 1.0))
 
 
 @njit(cache=True, inline="always")

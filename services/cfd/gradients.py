@@ -1,53 +1,216 @@
-"""Weighted least-squares cell gradients.
+"""Weighted least-squares cell gradients on two stencils, chosen by name.
 
-For cell c with neighbour points x_k (the four face neighbours; across a wall or
-symmetry face the mirror ghost at 2 x_f - x_c, across a far-field face the boundary
-state at x_f), d_k = x_k - x_c and weights w_k = 1/|d_k|^2,
+For cell c with stencil points x_k, d_k = x_k - x_c and weights w_k = 1/|d_k|^2,
   grad phi_c = A^{-1} sum_k w_k d_k (phi_k - phi_c),  A = sum_k w_k d_k d_k^T.
-The four face directions of a tet span space, so A is always invertible. The vectors
-A^{-1} w_k d_k are geometry only and are computed once.
+Across each of the cell's own boundary faces the stencil also holds the ghost state:
+the mirror ghost at 2 x_f - x_c (wall, symmetry) or the boundary state at x_f (far field).
+
+- "face": the four face neighbours. Cheapest, but on tetrahedra only just determined
+  (4 points for 3 unknowns), so that on skewed cells its gradient errors are O(1) and
+  the unlimited scheme is unstable: the limiter must then hold the scheme together and
+  its chatter stalls steady convergence (Diskin & Thomas 2011 see the same for
+  face-neighbour stencils on tetrahedral grids).
+- "vertex" (default): every cell sharing a node with c (about 50 on gmsh's
+  tetrahedra), exact for linear fields and well conditioned on any cell.
+The same stencil gives the min/max bounds the limiter keeps the reconstruction in.
 """
+
+from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
 
 from .preprocess import FARFIELD, FVMesh
 
+STENCILS = ("vertex", "face")
 
-def lsq_weights(mesh: FVMesh) -> np.ndarray:
-    """(M, 4, 3) vectors g_k with grad phi_c = sum_k g_k (phi_k - phi_c)."""
-    faces = mesh.cell_faces
-    xc = mesh.cell_centroid
-    nb = mesh.cell_neighbours
-    xf = mesh.face_centroid[faces]
-    kind = mesh.face_kind[faces]
-    mirror = 2.0 * xf - xc[:, None, :]
-    target = np.where((kind == FARFIELD)[..., None], xf, mirror)
-    target = np.where((nb >= 0)[..., None], xc[np.maximum(nb, 0)], target)
-    d = target - xc[:, None, :]
-    w = 1.0 / np.einsum("ckx,ckx->ck", d, d)
-    a = np.einsum("ck,ckx,cky->cxy", w, d, d)
-    return np.ascontiguousarray(np.einsum("cxy,cky->ckx", np.linalg.inv(a), w[..., None] * d))
+
+@njit(cache=True)
+def _vertex_stencil(tets, node_offsets, node_cells):
+    """CSR (offsets, cells) of the distinct cells sharing a node with each cell, itself excluded."""
+    m = tets.shape[0]
+    counts = np.zeros(m, np.int64)
+    seen = np.full(m, -1, np.int64)
+    for c in range(m):
+        for k in range(4):
+            node = tets[c, k]
+            for s in range(node_offsets[node], node_offsets[node + 1]):
+                j = node_cells[s]
+                if j != c and seen[j] != c:
+                    seen[j] = c
+                    counts[c] += 1
+    offsets = np.zeros(m + 1, np.int64)
+    offsets[1:] = np.cumsum(counts)
+    cells = np.empty(offsets[m], np.int64)
+    seen[:] = -1
+    for c in range(m):
+        n = offsets[c]
+        for k in range(4):
+            node = tets[c, k]
+            for s in range(node_offsets[node], node_offsets[node + 1]):
+                j = node_cells[s]
+                if j != c and seen[j] != c:
+                    seen[j] = c
+                    cells[n] = j
+                    n += 1
+    return offsets, cells
+
+
+def cell_stencil(mesh: FVMesh, stencil: str) -> tuple[np.ndarray, np.ndarray]:
+    """CSR (offsets (M+1,), cells) of each cell's interior stencil neighbours."""
+    if stencil == "face":
+        nb = mesh.cell_neighbours
+        counts = (nb >= 0).sum(axis=1)
+        offsets = np.zeros(mesh.n_cells + 1, np.int64)
+        np.cumsum(counts, out=offsets[1:])
+        return offsets, nb[nb >= 0].astype(np.int64)
+    if stencil != "vertex":
+        raise ValueError(f"[cfd] gradient_stencil = {stencil!r}; choose one of {list(STENCILS)}")
+    flat = mesh.tets.ravel()
+    node_offsets = np.zeros(mesh.nodes.shape[0] + 1, np.int64)
+    np.cumsum(np.bincount(flat, minlength=mesh.nodes.shape[0]), out=node_offsets[1:])
+    node_cells = (np.argsort(flat, kind="stable") // 4).astype(np.int64)
+    return _vertex_stencil(mesh.tets, node_offsets, node_cells)
+
+
+def ghost_points(mesh: FVMesh) -> np.ndarray:
+    """(F_b, 3) where each boundary face's ghost state sits, m."""
+    b = np.arange(mesh.n_interior, mesh.n_faces)
+    xf = mesh.face_centroid[b]
+    mirror = 2.0 * xf - mesh.cell_centroid[mesh.face_owner[b]]
+    return np.where((mesh.face_kind[b] == FARFIELD)[:, None], xf, mirror)
+
+
+@njit(cache=True, inline="always")
+def _stencil_point(s, c, xc, xg, offsets, cells, cell_faces, cell_neighbours, n_interior):
+    """Entry s of cell c's stencil: (index, x, y, z); index >= 0 a cell, -1 - g ghost g,
+    -1 - n_boundary for a slot to skip (an own face that is interior)."""
+    if s < offsets[c + 1]:
+        j = cells[s]
+        return j, xc[j, 0], xc[j, 1], xc[j, 2]
+    k = s - offsets[c + 1]
+    if cell_neighbours[c, k] >= 0:
+        return -1 - xg.shape[0], 0.0, 0.0, 0.0
+    g = cell_faces[c, k] - n_interior
+    return -1 - g, xg[g, 0], xg[g, 1], xg[g, 2]
 
 
 @njit(cache=True, parallel=True)
-def lsq_gradients(W, ghost, cell_neighbours, cell_faces, n_interior, weights, grad):
-    """grad[c, v, :] = sum_k weights[c, k] (W_k[v] - W_c[v]) for all cells (gather, race-free)."""
+def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_interior, xg):
+    """A^{-1} (M, 3, 3) of every cell's stencil (neighbours and own ghosts)."""
+    m = xc.shape[0]
+    inv = np.empty((m, 3, 3))
+    for c in prange(m):
+        a = np.zeros((3, 3))
+        for s in range(offsets[c], offsets[c + 1] + 4):
+            j, px, py, pz = _stencil_point(s, c, xc, xg, offsets, cells, cell_faces,
+                                           cell_neighbours, n_interior)
+            if j == -1 - xg.shape[0]:
+                continue
+            d0, d1, d2 = px - xc[c, 0], py - xc[c, 1], pz - xc[c, 2]
+            w = 1.0 / (d0 * d0 + d1 * d1 + d2 * d2)
+            a[0, 0] += w * d0 * d0
+            a[0, 1] += w * d0 * d1
+            a[0, 2] += w * d0 * d2
+            a[1, 1] += w * d1 * d1
+            a[1, 2] += w * d1 * d2
+            a[2, 2] += w * d2 * d2
+        a[1, 0], a[2, 0], a[2, 1] = a[0, 1], a[0, 2], a[1, 2]
+        inv[c] = np.linalg.inv(a)
+    return inv
+
+
+@njit(cache=True, parallel=True)
+def stencil_gradients(W, ghost, xc, xg, offsets, cells, cell_faces, cell_neighbours, n_interior,
+                      inv, grad):
+    """grad[c, v, :] = A_c^{-1} sum_k w_k d_k (W_k[v] - W_c[v]) for the five primitives
+    (gather, race-free; scalar accumulators: no allocation in the parallel loop)."""
+    skip = -1 - xg.shape[0]
+    for c in prange(W.shape[0]):
+        b00 = b01 = b02 = b10 = b11 = b12 = b20 = b21 = b22 = 0.0
+        b30 = b31 = b32 = b40 = b41 = b42 = 0.0
+        w0, w1, w2, w3, w4 = W[c, 0], W[c, 1], W[c, 2], W[c, 3], W[c, 4]
+        for s in range(offsets[c], offsets[c + 1] + 4):
+            j, px, py, pz = _stencil_point(s, c, xc, xg, offsets, cells, cell_faces,
+                                           cell_neighbours, n_interior)
+            if j == skip:
+                continue
+            d0, d1, d2 = px - xc[c, 0], py - xc[c, 1], pz - xc[c, 2]
+            w = 1.0 / (d0 * d0 + d1 * d1 + d2 * d2)
+            if j >= 0:
+                e0, e1, e2, e3, e4 = W[j, 0] - w0, W[j, 1] - w1, W[j, 2] - w2, W[j, 3] - w3, W[j, 4] - w4
+            else:
+                g = -1 - j
+                e0, e1, e2 = ghost[g, 0] - w0, ghost[g, 1] - w1, ghost[g, 2] - w2
+                e3, e4 = ghost[g, 3] - w3, ghost[g, 4] - w4
+            d0, d1, d2 = w * d0, w * d1, w * d2
+            b00 += e0 * d0
+            b01 += e0 * d1
+            b02 += e0 * d2
+            b10 += e1 * d0
+            b11 += e1 * d1
+            b12 += e1 * d2
+            b20 += e2 * d0
+            b21 += e2 * d1
+            b22 += e2 * d2
+            b30 += e3 * d0
+            b31 += e3 * d1
+            b32 += e3 * d2
+            b40 += e4 * d0
+            b41 += e4 * d1
+            b42 += e4 * d2
+        for x in range(3):
+            i0, i1, i2 = inv[c, x, 0], inv[c, x, 1], inv[c, x, 2]
+            grad[c, 0, x] = i0 * b00 + i1 * b01 + i2 * b02
+            grad[c, 1, x] = i0 * b10 + i1 * b11 + i2 * b12
+            grad[c, 2, x] = i0 * b20 + i1 * b21 + i2 * b22
+            grad[c, 3, x] = i0 * b30 + i1 * b31 + i2 * b32
+            grad[c, 4, x] = i0 * b40 + i1 * b41 + i2 * b42
+
+
+@njit(cache=True, parallel=True)
+def stencil_bounds(W, ghost, offsets, cells, cell_faces, cell_neighbours, n_interior, lo, hi):
+    """lo, hi (M, nv): min and max of W over each cell's stencil and ghosts, itself included."""
     nv = W.shape[1]
     for c in prange(W.shape[0]):
         for v in range(nv):
-            gx = 0.0
-            gy = 0.0
-            gz = 0.0
-            for k in range(4):
-                j = cell_neighbours[c, k]
-                if j >= 0:
-                    dphi = W[j, v] - W[c, v]
-                else:
-                    dphi = ghost[cell_faces[c, k] - n_interior, v] - W[c, v]
-                gx += weights[c, k, 0] * dphi
-                gy += weights[c, k, 1] * dphi
-                gz += weights[c, k, 2] * dphi
-            grad[c, v, 0] = gx
-            grad[c, v, 1] = gy
-            grad[c, v, 2] = gz
+            lo[c, v] = W[c, v]
+            hi[c, v] = W[c, v]
+        for s in range(offsets[c], offsets[c + 1]):
+            j = cells[s]
+            for v in range(nv):
+                lo[c, v] = min(lo[c, v], W[j, v])
+                hi[c, v] = max(hi[c, v], W[j, v])
+        for k in range(4):
+            if cell_neighbours[c, k] < 0:
+                g = cell_faces[c, k] - n_interior
+                for v in range(nv):
+                    lo[c, v] = min(lo[c, v], ghost[g, v])
+                    hi[c, v] = max(hi[c, v], ghost[g, v])
+
+
+class GradientStencil:
+    """The least-squares stencil of a mesh: gradients and limiter bounds of primitive W."""
+
+    def __init__(self, mesh: FVMesh, stencil: str = "vertex"):
+        self.name = stencil
+        self.offsets, self.cells = cell_stencil(mesh, stencil)
+        self.update_geometry(mesh)
+
+    def update_geometry(self, mesh: FVMesh) -> None:
+        """Recompute the geometry (after the nodes moved; same cells and connectivity)."""
+        self.mesh = mesh
+        self.ghost_points = ghost_points(mesh)
+        self.inverse = _inverse_normal_matrices(mesh.cell_centroid, self.offsets, self.cells,
+                                                mesh.cell_faces, mesh.cell_neighbours,
+                                                mesh.n_interior, self.ghost_points)
+
+    def gradients(self, W: np.ndarray, ghost: np.ndarray, grad: np.ndarray) -> None:
+        m = self.mesh
+        stencil_gradients(W, ghost, m.cell_centroid, self.ghost_points, self.offsets, self.cells,
+                          m.cell_faces, m.cell_neighbours, m.n_interior, self.inverse, grad)
+
+    def bounds(self, W: np.ndarray, ghost: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
+        m = self.mesh
+        stencil_bounds(W, ghost, self.offsets, self.cells, m.cell_faces, m.cell_neighbours,
+                       m.n_interior, lo, hi)

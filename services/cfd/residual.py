@@ -14,12 +14,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .boundary import ghost_state
+from .boundary import ghost_state, wall_pressure
 from .flux import flux_id, riemann_flux
 from .gas import FreeStream, conservative_to_primitive
-from .gradients import lsq_gradients, lsq_weights
+from .gradients import GradientStencil
 from .limiters import cell_limiter, limiter_id, venkatakrishnan_eps2
-from .preprocess import FVMesh
+from .preprocess import FARFIELD, WALL, FVMesh
 
 
 @njit(cache=True, parallel=True)
@@ -83,19 +83,21 @@ def face_fluxes(fid, order, W, grad, phi, ghost, xc, face_owner, face_neighbour,
             wr = g
             b = f - n_interior
             m0, m1, m2, m3, m4 = ghost[b, 0], ghost[b, 1], ghost[b, 2], ghost[b, 3], ghost[b, 4]
-        fl = riemann_flux(fid, wl[0], wl[1], wl[2], wl[3], wl[4], wr[0], wr[1], wr[2], wr[3], wr[4],
-                          nx, ny, nz, vgn, gamma)
         a = face_area[f]
-        for v in range(5):
-            face_flux[f, v] = fl[v] * a
-        if f >= n_interior and face_kind[f] != 1:
+        if f >= n_interior and face_kind[f] != FARFIELD:
             # Walls and symmetry planes: exactly no mass through, energy flux p* v_g.
-            pstar = (fl[1] * nx + fl[2] * ny + fl[3] * nz) * a
+            vw = vgn if face_kind[f] == WALL else 0.0
+            pstar = wall_pressure(wl[0], wl[1], wl[2], wl[3], wl[4], nx, ny, nz, vw, gamma) * a
             face_flux[f, 0] = 0.0
             face_flux[f, 1] = pstar * nx
             face_flux[f, 2] = pstar * ny
             face_flux[f, 3] = pstar * nz
-            face_flux[f, 4] = pstar * vgn
+            face_flux[f, 4] = pstar * vw
+        else:
+            fl = riemann_flux(fid, wl[0], wl[1], wl[2], wl[3], wl[4], wr[0], wr[1], wr[2], wr[3], wr[4],
+                              nx, ny, nz, vgn, gamma)
+            for v in range(5):
+                face_flux[f, v] = fl[v] * a
         face_lambda[f] = _spectral_radius(W[o, 0], W[o, 1], W[o, 2], W[o, 3], W[o, 4],
                                           m0, m1, m2, m3, m4, nx, ny, nz, vgn, gamma)
 
@@ -126,7 +128,7 @@ class SpatialOperator:
 
     def __init__(self, mesh: FVMesh, free_stream: FreeStream, flux: str = "hllc",
                  limiter: str = "venkatakrishnan", order: int = 2, venkat_k: float = 0.05,
-                 limiter_length: float = 1.0):
+                 limiter_length: float = 1.0, gradient_stencil: str = "vertex"):
         if order not in (1, 2):
             raise ValueError(f"[cfd] order must be 1 or 2, got {order!r}")
         self.mesh = mesh
@@ -136,13 +138,15 @@ class SpatialOperator:
         self.flux_id = flux_id(flux)
         self.limiter_id = limiter_id(limiter)
         self.order = order
-        self.weights = lsq_weights(mesh)
+        self.stencil = GradientStencil(mesh, gradient_stencil)
         m, nf = mesh.n_cells, mesh.n_faces
         nb = nf - mesh.n_interior
         self.face_vgn = np.zeros(nf)  # normal grid speed per face, m/s (ALE later; walls move)
         self.W = np.zeros((m, 5))
         self.grad = np.zeros((m, 5, 3))
         self.phi = np.ones((m, 5))
+        self.lo = np.zeros((m, 5))
+        self.hi = np.zeros((m, 5))
         self.ghost = np.zeros((nb, 5))
         self.face_flux = np.zeros((nf, 5))
         self.face_lambda = np.zeros(nf)
@@ -163,12 +167,11 @@ class SpatialOperator:
         boundary_ghosts(self.W, m.face_owner, m.face_normal, m.face_kind, self.face_vgn,
                         m.n_interior, self.winf, self.gamma, self.ghost)
         if self.order == 2:
-            lsq_gradients(self.W, self.ghost, m.cell_neighbours, m.cell_faces, m.n_interior,
-                          self.weights, self.grad)
+            self.stencil.gradients(self.W, self.ghost, self.grad)
             if not self.freeze_limiter:
-                cell_limiter(self.limiter_id, self.W, self.ghost, self.grad, m.cell_neighbours,
-                             m.cell_faces, m.n_interior, m.cell_centroid, m.face_centroid,
-                             self.eps2_cell, self.scale2, self.phi)
+                self.stencil.bounds(self.W, self.ghost, self.lo, self.hi)
+                cell_limiter(self.limiter_id, self.W, self.lo, self.hi, self.grad, m.cell_faces,
+                             m.cell_centroid, m.face_centroid, self.eps2_cell, self.scale2, self.phi)
         face_fluxes(self.flux_id, self.order, self.W, self.grad, self.phi, self.ghost,
                     m.cell_centroid, m.face_owner, m.face_neighbour, m.face_normal, m.face_area,
                     m.face_centroid, m.face_kind, self.face_vgn, m.n_interior, self.winf,

@@ -20,6 +20,8 @@ SOLVER_KEYS = {
     "order": Key("int", None, (_first_or_second,), "spatial order, 1 or 2"),
     "venkat_k": Key("float", None, (non_negative,), "Venkatakrishnan K"),
     "limiter_length": Key("float", None, (positive,), "m, L_ref of Venkatakrishnan's eps"),
+    "gradient_stencil": Key("str", None, (one_of("vertex", "face"),),
+                            "least-squares neighbours (gradients.py)"),
     "scheme": Key("str", None, (one_of("lusgs", "explicit"),), "steady pseudo-time scheme"),
     "cfl": Key("float", None, (positive,), "pseudo-time CFL after the ramp"),
     "cfl_start": Key("float", None, (positive,), "first pseudo-time CFL"),

@@ -6,6 +6,7 @@ Keys (all optional; see docs/numerics.md):
   order       1 | 2                                            default 2
   venkat_k    Venkatakrishnan K, eps^2 = (K h / limiter_length)^3 scale^2   default 0.05
   limiter_length  m                                            default 1.0
+  gradient_stencil  "vertex" | "face" (least-squares neighbours) default "vertex"
   scheme      "lusgs" | "explicit"                             default "lusgs"
   cfl, cfl_start, cfl_growth   pseudo-time CFL ramp            default 20, 2, 1.1
   iterations  steady iterations at most                        default 1000
@@ -22,6 +23,7 @@ Keys (all optional; see docs/numerics.md):
 from __future__ import annotations
 
 from .errors import CfdInputError
+from .gradients import STENCILS
 from .time.steady import SteadySettings
 
 
@@ -56,6 +58,7 @@ def operator_options(cfd: dict) -> dict:
         "order": _number(cfd, "order", 2, 1, integer=True),
         "venkat_k": _number(cfd, "venkat_k", 0.05, 0.0),
         "limiter_length": _number(cfd, "limiter_length", 1.0, 1e-12),
+        "gradient_stencil": _choice(cfd, "gradient_stencil", "vertex", STENCILS),
     }
 
 

@@ -1,7 +1,7 @@
 """Slope limiters, chosen by name: `limiter = "venkatakrishnan"` means limiters/venkatakrishnan.py.
 
 `cell_limiter` computes, per cell and primitive variable, the minimum over the cell's
-four faces of the named limiter; "none" leaves the gradients unlimited (phi = 1).
+four faces of the named limiter, against the min/max of the gradient stencil; "none" leaves the gradients unlimited (phi = 1).
 """
 
 import numpy as np
@@ -29,22 +29,15 @@ def _face_limiter(lid, d1, d2, eps2):
 
 
 @njit(cache=True, parallel=True)
-def cell_limiter(lid, W, ghost, grad, cell_neighbours, cell_faces, n_interior,
-                 cell_centroid, face_centroid, eps2_cell, scale2, phi):
-    """phi[c, v] = min over faces of limiter(D1, D2) (1 where D2 = 0); eps2 = eps2_cell[c] scale2[v]."""
+def cell_limiter(lid, W, lo, hi, grad, cell_faces, cell_centroid, face_centroid, eps2_cell, scale2, phi):
+    """phi[c, v] = min over c's faces of limiter(D1, D2), D1 from the stencil bounds lo, hi
+    (1 where D2 = 0); eps2 = eps2_cell[c] scale2[v]."""
     nv = W.shape[1]
     for c in prange(W.shape[0]):
         for v in range(nv):
-            wc = W[c, v]
-            wmax = wc
-            wmin = wc
-            for k in range(4):
-                j = cell_neighbours[c, k]
-                wk = W[j, v] if j >= 0 else ghost[cell_faces[c, k] - n_interior, v]
-                wmax = max(wmax, wk)
-                wmin = min(wmin, wk)
             lim = 1.0
             if lid != NONE_ID:
+                wc = W[c, v]
                 eps2 = eps2_cell[c] * scale2[v]
                 for k in range(4):
                     f = cell_faces[c, k]
@@ -52,9 +45,9 @@ def cell_limiter(lid, W, ghost, grad, cell_neighbours, cell_faces, n_interior,
                           + grad[c, v, 1] * (face_centroid[f, 1] - cell_centroid[c, 1])
                           + grad[c, v, 2] * (face_centroid[f, 2] - cell_centroid[c, 2]))
                     if d2 > 0.0:
-                        lim = min(lim, _face_limiter(lid, wmax - wc, d2, eps2))
+                        lim = min(lim, _face_limiter(lid, hi[c, v] - wc, d2, eps2))
                     elif d2 < 0.0:
-                        lim = min(lim, _face_limiter(lid, wmin - wc, d2, eps2))
+                        lim = min(lim, _face_limiter(lid, lo[c, v] - wc, d2, eps2))
             phi[c, v] = lim
 
 

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gradients import lsq_weights
 from ..limiters import venkatakrishnan_eps2
 from ..motion.gcl import AleStep
 from ..preprocess import FVMesh
@@ -41,7 +40,7 @@ def update_geometry(op: SpatialOperator, mesh: FVMesh, venkat_k: float, limiter_
     """Put `op` on `mesh` (same cells and faces, moved nodes): the geometry-derived arrays
     (least-squares weights, Venkatakrishnan eps² per cell) are recomputed."""
     op.mesh = mesh
-    op.weights = lsq_weights(mesh)
+    op.stencil.update_geometry(mesh)
     op.eps2_cell = venkatakrishnan_eps2(mesh.cell_volume, venkat_k, limiter_length)
 
 

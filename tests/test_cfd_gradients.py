@@ -1,0 +1,72 @@
+"""Least-squares gradients (both stencils) and the exact wall pressure."""
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from jettison.services.cfd.boundary import wall_pressure
+from jettison.services.cfd.boxmesh import box_mesh
+from jettison.services.cfd.gradients import GradientStencil
+from jettison.services.cfd.preprocess import build_fv_mesh
+
+GAMMA = 1.4
+
+
+@pytest.fixture(scope="module")
+def mesh():
+    return build_fv_mesh(box_mesh((10, 6, 4), (1.0, 0.6, 0.4), jitter=0.25, seed=4))
+
+
+@pytest.mark.parametrize("stencil", ["vertex", "face"])
+def test_linear_fields_have_exact_gradients_away_from_the_boundary(mesh, stencil):
+    """Least squares reproduces a linear field exactly (any stencil that spans space):
+    interior cells' gradients equal the field's to round-off."""
+    slope = np.array([[1.0, -2.0, 0.5], [0.3, 0.0, 4.0], [-1.0, 1.0, 1.0], [2.0, 2.0, -3.0],
+                      [0.0, -0.7, 0.1]])
+    W = 1.0 + mesh.cell_centroid @ slope.T
+    g = GradientStencil(mesh, stencil)
+    grad = np.zeros((mesh.n_cells, 5, 3))
+    ghost = np.zeros((mesh.n_faces - mesh.n_interior, 5))
+    g.gradients(W, ghost, grad)
+    interior = np.all(mesh.cell_neighbours >= 0, axis=1)
+    np.testing.assert_allclose(grad[interior], np.broadcast_to(slope, grad[interior].shape), atol=1e-9)
+
+
+def test_vertex_stencil_is_every_cell_sharing_a_node(mesh):
+    """Against a brute-force set intersection of node lists."""
+    g = GradientStencil(mesh, "vertex")
+    for c in (0, mesh.n_cells // 2, mesh.n_cells - 1):
+        expected = {j for j in range(mesh.n_cells)
+                    if j != c and set(mesh.tets[j]) & set(mesh.tets[c])}
+        assert set(g.cells[g.offsets[c]:g.offsets[c + 1]]) == expected
+
+
+def _toro_pressure_function(p, rho, pk):
+    """Toro (2009) eq. 4.6-4.7: the velocity jump across a shock or rarefaction to p."""
+    a = np.sqrt(GAMMA * pk / rho)
+    if p > pk:
+        A, B = 2.0 / ((GAMMA + 1.0) * rho), (GAMMA - 1.0) / (GAMMA + 1.0) * pk
+        return (p - pk) * np.sqrt(A / (p + B))
+    return 2.0 * a / (GAMMA - 1.0) * ((p / pk) ** ((GAMMA - 1.0) / (2.0 * GAMMA)) - 1.0)
+
+
+@pytest.mark.parametrize("q", [-300.0, -100.0, -1.0, 0.0, 5.0, 150.0, 600.0])
+def test_wall_pressure_solves_the_mirror_riemann_problem(q):
+    """The exact p* between a state moving at q into the wall and its mirror solves
+    f(p*) = q (Toro's pressure function, root found independently by brentq)."""
+    rho, p = 0.08, 4700.0
+    n = np.array([0.6, 0.0, 0.8])
+    u = q * n + np.array([0.8, 0.0, -0.6]) * 50.0  # a tangential part must not matter
+    vgn = 20.0
+    pstar = wall_pressure(rho, *(u + vgn * n), p, *n, vgn, GAMMA)
+    expected = brentq(lambda x: _toro_pressure_function(x, rho, p) - q, 1e-9, 1e8, xtol=1e-10)
+    assert pstar == pytest.approx(expected, rel=1e-9)
+
+
+def test_wall_pressure_stays_positive_in_a_strong_expansion():
+    """Flow leaving the wall faster than 2a/(gamma-1) opens a vacuum: p* = 0, never < 0
+    (HLLC's linearised estimate p - rho a |q| is negative from |q| = a/gamma)."""
+    rho, p = 0.08, 4700.0
+    a = np.sqrt(GAMMA * p / rho)
+    assert wall_pressure(rho, -0.9 * a, 0.0, 0.0, p, 1.0, 0.0, 0.0, 0.0, GAMMA) > 0.0
+    assert wall_pressure(rho, -5.1 * a, 0.0, 0.0, p, 1.0, 0.0, 0.0, 0.0, GAMMA) == 0.0
