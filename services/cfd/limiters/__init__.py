@@ -1,7 +1,8 @@
 """Slope limiters, chosen by name: `limiter = "venkatakrishnan"` means limiters/venkatakrishnan.py.
 
 `cell_limiter` computes, per cell and primitive variable, the minimum over the cell's
-four faces of the named limiter, against the min/max of the gradient stencil; "none" leaves the gradients unlimited (phi = 1).
+four faces of the named limiter, against the min/max of the gradient stencil; "none"
+leaves the gradients unlimited (phi = 1).
 """
 
 import numpy as np
