@@ -1,5 +1,5 @@
 """The steady-flow cache: a hit returns exactly what was stored, any change of the mesh
-or of the [flow]/[cfd] settings misses, and a damaged file is ignored, not trusted."""
+, of the [flow]/[cfd] settings or of the solver's code misses, and a damaged file is ignored, not trusted."""
 
 import numpy as np
 import pytest
@@ -35,6 +35,22 @@ def test_any_change_misses(raw):
     assert cache.steady_key(raw, FLOW, {**CFD, "order": 2}) != key
     assert cache.steady_key(raw, dict(reversed(FLOW.items())), CFD) == key  # order-free
     assert cache.load_steady(key, raw.tets.shape[0]) is None
+
+
+def test_a_changed_discretisation_misses(raw, monkeypatch):
+    """A flow converged by other solver code is another solution: its key differs."""
+    key = cache.steady_key(raw, FLOW, CFD)
+    monkeypatch.setattr(cache, "solver_fingerprint", lambda: "some other residual.py")
+    assert cache.steady_key(raw, FLOW, CFD) != key
+
+
+def test_the_fingerprint_covers_the_gradients_and_the_wall():
+    """Every named source exists (a renamed module must not silently drop out)."""
+    from pathlib import Path
+
+    here = Path(cache.__file__).parent
+    assert all((here / name).exists() for name in cache.SOLVER_SOURCES)
+    assert len(cache.solver_fingerprint()) == 64
 
 
 def test_damaged_or_mismatched_entries_are_ignored(raw, tmp_path):

@@ -1,7 +1,9 @@
 """A disk cache of converged steady flows, so that reruns of a scenario skip the t0 solve.
 
 Key: SHA-256 of the mesh arrays (nodes, tets, boundary faces and patches: the cells'
-order follows from them) and of the [flow] and [cfd] tables as canonical JSON. Value:
+order follows from them), of the [flow] and [cfd] tables as canonical JSON, and of the
+source of the modules that define the discrete steady solution (`SOLVER_SOURCES`), so
+that a changed discretisation never reuses a flow converged by the old one. Value:
 U (M, 5) conservative cell averages plus a small JSON record of how it was converged.
 Stored as <key>.npz under $JETTISON_CACHE_DIR, else ~/.cache/jettison/steady.
 A corrupt or mismatched file is ignored (and overwritten), never trusted.
@@ -18,6 +20,22 @@ import numpy as np
 
 from .mesh.raw import RawMesh
 
+# The modules whose code decides what "converged steady flow" means on a given mesh.
+SOLVER_SOURCES = ("residual.py", "gradients.py", "boundary.py", "gas.py", "preprocess.py",
+                  "flux", "limiters", "time/steady.py", "time/lusgs.py")
+
+
+def solver_fingerprint() -> str:
+    """SHA-256 of the SOLVER_SOURCES' Python files, in a fixed order."""
+    h = hashlib.sha256()
+    here = Path(__file__).parent
+    for name in SOLVER_SOURCES:
+        path = here / name
+        for file in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
+            h.update(file.relative_to(here).as_posix().encode())
+            h.update(file.read_bytes())
+    return h.hexdigest()
+
 
 def cache_dir() -> Path:
     root = os.environ.get("JETTISON_CACHE_DIR")
@@ -33,6 +51,7 @@ def steady_key(raw: RawMesh, flow: dict, cfd: dict) -> str:
         h.update(a.tobytes())
     h.update(json.dumps([[p.name, p.kind, p.body] for p in raw.patches]).encode())
     h.update(json.dumps({"flow": flow, "cfd": cfd}, sort_keys=True, default=str).encode())
+    h.update(solver_fingerprint().encode())
     return h.hexdigest()
 
 
