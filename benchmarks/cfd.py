@@ -1,7 +1,9 @@
 """CFD solver benchmark on the standard case's mesh (half domain, t = 0 poses).
 
 Prints: cells; time per pseudo-iteration (residual + LU-SGS update) and per cell and
-iteration; the kernels' share; memory per cell (tracemalloc peak of the solver's
+iteration; the kernels' share, and beside them the residual with the four-face-neighbour
+gradient stencil as the baseline (cheaper, but its scheme is unstable on tetrahedra:
+docs/numerics.md); memory per cell (tracemalloc peak of the solver's
 arrays, the mesh included); and iterations and wall time to drop the density residual
 by 6 orders (or as far as it gets within the iteration cap). Last line: one JSON object.
 
@@ -39,7 +41,7 @@ def _timed(fn, repeats: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--preset", default="coarse")
-    parser.add_argument("--iterations", type=int, default=1500)
+    parser.add_argument("--iterations", type=int, default=2500)
     args = parser.parse_args()
     scenario = load_scenario(builtin_scenario_path("standard"))
     cfd = dict(scenario.get("cfd", {}), iterations=args.iterations, report_every=50)
@@ -61,6 +63,10 @@ def main() -> None:
     t_iter = _timed(lambda: solver.iterate(U, 2.0), 10)
     print(f"residual {t_res * 1e3:.1f} ms, LU-SGS + update {(t_iter - t_res) * 1e3:.1f} ms, "
           f"iteration {t_iter * 1e3:.1f} ms = {t_iter / cells * 1e9:.0f} ns per cell")
+    face = SpatialOperator(mesh, fs, **dict(operator_options(cfd), gradient_stencil="face"))
+    t_face = _timed(lambda: face.residual(U, R), 10)
+    print(f"baseline: residual with the face-neighbour stencil {t_face * 1e3:.1f} ms "
+          f"(the vertex stencil costs {t_res / t_face:.2f}x)")
     print(f"memory {peak / cells:.0f} bytes per cell (tracemalloc peak, mesh + solver arrays)")
     U = np.tile(fs.conservative(), (mesh.n_cells, 1))
     solver = SteadySolver(op, steady_settings(cfd))
@@ -73,6 +79,8 @@ def main() -> None:
           f"{wall:.1f} s{'' if reached else ' (6 orders not reached)'}")
     print(json.dumps({
         "cells": cells, "ns_per_cell_iter": round(t_iter / cells * 1e9, 1),
+        "residual_ns_per_cell": round(t_res / cells * 1e9, 1),
+        "baseline_face_stencil_residual_ns_per_cell": round(t_face / cells * 1e9, 1),
         "bytes_per_cell": round(peak / cells),
         "iterations_to_6_orders": result.iterations if reached else None,
         "wall_s_to_6_orders": round(wall, 2) if reached else None,
