@@ -122,14 +122,18 @@ def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_
 
 @njit(cache=True, parallel=True)
 def stencil_gradients(W, ghost, xc, xg, offsets, cells, cell_faces, cell_neighbours, n_interior,
-                      inv, grad):
+                      inv, grad, with_bounds, lo, hi):
     """grad[c, v, :] = A_c^{-1} sum_k w_k d_k (W_k[v] - W_c[v]) for the five primitives
-    (gather, race-free; scalar accumulators: no allocation in the parallel loop)."""
+    and, if with_bounds, lo/hi = min/max of W over the stencil and c itself, in the same
+    pass over the neighbours (gather, race-free; scalar accumulators: no allocation in
+    the parallel loop)."""
     skip = -1 - xg.shape[0]
     for c in prange(W.shape[0]):
         b00 = b01 = b02 = b10 = b11 = b12 = b20 = b21 = b22 = 0.0
         b30 = b31 = b32 = b40 = b41 = b42 = 0.0
         w0, w1, w2, w3, w4 = W[c, 0], W[c, 1], W[c, 2], W[c, 3], W[c, 4]
+        lo0, lo1, lo2, lo3, lo4 = w0, w1, w2, w3, w4
+        hi0, hi1, hi2, hi3, hi4 = w0, w1, w2, w3, w4
         for s in range(offsets[c], offsets[c + 1] + 4):
             j, px, py, pz = _stencil_point(s, c, xc, xg, offsets, cells, cell_faces,
                                            cell_neighbours, n_interior)
@@ -138,11 +142,14 @@ def stencil_gradients(W, ghost, xc, xg, offsets, cells, cell_faces, cell_neighbo
             d0, d1, d2 = px - xc[c, 0], py - xc[c, 1], pz - xc[c, 2]
             w = 1.0 / (d0 * d0 + d1 * d1 + d2 * d2)
             if j >= 0:
-                e0, e1, e2, e3, e4 = W[j, 0] - w0, W[j, 1] - w1, W[j, 2] - w2, W[j, 3] - w3, W[j, 4] - w4
+                v0, v1, v2, v3, v4 = W[j, 0], W[j, 1], W[j, 2], W[j, 3], W[j, 4]
             else:
                 g = -1 - j
-                e0, e1, e2 = ghost[g, 0] - w0, ghost[g, 1] - w1, ghost[g, 2] - w2
-                e3, e4 = ghost[g, 3] - w3, ghost[g, 4] - w4
+                v0, v1, v2, v3, v4 = ghost[g, 0], ghost[g, 1], ghost[g, 2], ghost[g, 3], ghost[g, 4]
+            if with_bounds:
+                lo0, lo1, lo2, lo3, lo4 = min(lo0, v0), min(lo1, v1), min(lo2, v2), min(lo3, v3), min(lo4, v4)
+                hi0, hi1, hi2, hi3, hi4 = max(hi0, v0), max(hi1, v1), max(hi2, v2), max(hi3, v3), max(hi4, v4)
+            e0, e1, e2, e3, e4 = v0 - w0, v1 - w1, v2 - w2, v3 - w3, v4 - w4
             d0, d1, d2 = w * d0, w * d1, w * d2
             b00 += e0 * d0
             b01 += e0 * d1
@@ -166,27 +173,9 @@ def stencil_gradients(W, ghost, xc, xg, offsets, cells, cell_faces, cell_neighbo
             grad[c, 2, x] = i0 * b20 + i1 * b21 + i2 * b22
             grad[c, 3, x] = i0 * b30 + i1 * b31 + i2 * b32
             grad[c, 4, x] = i0 * b40 + i1 * b41 + i2 * b42
-
-
-@njit(cache=True, parallel=True)
-def stencil_bounds(W, ghost, offsets, cells, cell_faces, cell_neighbours, n_interior, lo, hi):
-    """lo, hi (M, nv): min and max of W over each cell's stencil and ghosts, itself included."""
-    nv = W.shape[1]
-    for c in prange(W.shape[0]):
-        for v in range(nv):
-            lo[c, v] = W[c, v]
-            hi[c, v] = W[c, v]
-        for s in range(offsets[c], offsets[c + 1]):
-            j = cells[s]
-            for v in range(nv):
-                lo[c, v] = min(lo[c, v], W[j, v])
-                hi[c, v] = max(hi[c, v], W[j, v])
-        for k in range(4):
-            if cell_neighbours[c, k] < 0:
-                g = cell_faces[c, k] - n_interior
-                for v in range(nv):
-                    lo[c, v] = min(lo[c, v], ghost[g, v])
-                    hi[c, v] = max(hi[c, v], ghost[g, v])
+        if with_bounds:
+            lo[c, 0], lo[c, 1], lo[c, 2], lo[c, 3], lo[c, 4] = lo0, lo1, lo2, lo3, lo4
+            hi[c, 0], hi[c, 1], hi[c, 2], hi[c, 3], hi[c, 4] = hi0, hi1, hi2, hi3, hi4
 
 
 class GradientStencil:
@@ -195,6 +184,7 @@ class GradientStencil:
     def __init__(self, mesh: FVMesh, stencil: str = "vertex"):
         self.name = stencil
         self.offsets, self.cells = cell_stencil(mesh, stencil)
+        self._no_bounds = np.zeros((0, 5))
         self.update_geometry(mesh)
 
     def update_geometry(self, mesh: FVMesh) -> None:
@@ -205,12 +195,14 @@ class GradientStencil:
                                                 mesh.cell_faces, mesh.cell_neighbours,
                                                 mesh.n_interior, self.ghost_points)
 
-    def gradients(self, W: np.ndarray, ghost: np.ndarray, grad: np.ndarray) -> None:
+    def gradients(self, W: np.ndarray, ghost: np.ndarray, grad: np.ndarray,
+                  lo: np.ndarray | None = None, hi: np.ndarray | None = None) -> None:
+        """grad of W (ghost: the boundary faces' ghost states); also the limiter bounds
+        lo, hi (min, max over the stencil) when given."""
         m = self.mesh
+        with_bounds = lo is not None
+        if not with_bounds:
+            lo = hi = self._no_bounds
         stencil_gradients(W, ghost, m.cell_centroid, self.ghost_points, self.offsets, self.cells,
-                          m.cell_faces, m.cell_neighbours, m.n_interior, self.inverse, grad)
-
-    def bounds(self, W: np.ndarray, ghost: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
-        m = self.mesh
-        stencil_bounds(W, ghost, self.offsets, self.cells, m.cell_faces, m.cell_neighbours,
-                       m.n_interior, lo, hi)
+                          m.cell_faces, m.cell_neighbours, m.n_interior, self.inverse, grad,
+                          with_bounds, lo, hi)

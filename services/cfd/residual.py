@@ -167,9 +167,10 @@ class SpatialOperator:
         boundary_ghosts(self.W, m.face_owner, m.face_normal, m.face_kind, self.face_vgn,
                         m.n_interior, self.winf, self.gamma, self.ghost)
         if self.order == 2:
-            self.stencil.gradients(self.W, self.ghost, self.grad)
-            if not self.freeze_limiter:
-                self.stencil.bounds(self.W, self.ghost, self.lo, self.hi)
+            if self.freeze_limiter:
+                self.stencil.gradients(self.W, self.ghost, self.grad)
+            else:
+                self.stencil.gradients(self.W, self.ghost, self.grad, self.lo, self.hi)
                 cell_limiter(self.limiter_id, self.W, self.lo, self.hi, self.grad, m.cell_faces,
                              m.cell_centroid, m.face_centroid, self.eps2_cell, self.scale2, self.phi)
         face_fluxes(self.flux_id, self.order, self.W, self.grad, self.phi, self.ghost,
