@@ -198,24 +198,26 @@ def table_and_no_air_runs(tmp_path_factory):
 
 @pytest.mark.slow
 def test_table_run_moves_the_boosters_the_way_its_loads_push(table_and_no_air_runs):
-    """Reference: momentum. The runs differ only by the aerodynamic loads, so the
-    difference of each booster's lateral velocity at 1.1 s must have the sign of the
-    lateral aerodynamic impulse, the time integral of the recorded Fy_world (before J2
-    releases at 0.16 s the aft joint carries part of it, and the spring forces change a
-    little with the pose, so only the sign is certain; the impulse here is hundreds of
-    N s). Likewise the yaw rate difference has the sign of the yaw moment's impulse."""
+    """Reference: momentum. The two runs differ by the aerodynamic loads, so at 1.1 s
+    each booster's lateral velocity differs by the lateral aerodynamic impulse over its
+    mass, J_y / m (J_y the time integral of the recorded Fy_world), and its yaw rate by
+    J_Mz / Izz. Only through the changed pose do the other forces differ: before J2
+    releases (0.16 s) the aft joint carries part of the early load (~300 N x 0.16 s,
+    about 2 % of J_y here), and the springs (done by 0.3 s) push along directions that
+    differ by under a degree. Hence: the same sign, and agreement within 10 %."""
     table, no_air = table_and_no_air_runs
     assert table.status == "completed", table.error
     assert no_air.status == "completed", no_air.error
-    mass = 2000.0
+    dt = 1e-3
     for name in BOOSTERS:
+        body = load_scenario(CONFIG / "standard.toml")["bodies"][name]
+        mass, izz = body["mass"], body["inertia_body"][2][2]
         loads = [r.message for r in read_messages(table.run_dir / "run.mcap", [f"loads/{name}"])]
-        dt = 1e-3
-        impulse_y = sum(m["force_world"][1] for m in loads) * dt
-        impulse_mz = sum(m["moment_world"][2] for m in loads) * dt
+        dv_aero = sum(m["force_world"][1] for m in loads) * dt / mass
+        dr_aero = sum(m["moment_world"][2] for m in loads) * dt / izz
         air, none = table.summary["bodies"][name], no_air.summary["bodies"][name]
         dvy = air["velocity"][1] - none["velocity"][1]
         dr = air["angular_velocity"][2] - none["angular_velocity"][2]
-        assert abs(impulse_y / mass) > 0.01  # a real push, not noise
-        assert np.sign(dvy) == np.sign(impulse_y), (name, dvy, impulse_y)
-        assert np.sign(dr) == np.sign(impulse_mz), (name, dr, impulse_mz)
+        assert abs(dv_aero) > 0.1  # m/s: a real push, not noise
+        assert np.sign(dvy) == np.sign(dv_aero) and dvy == pytest.approx(dv_aero, rel=0.1)
+        assert np.sign(dr) == np.sign(dr_aero) and dr == pytest.approx(dr_aero, rel=0.1)
