@@ -116,22 +116,32 @@ def test_grid_spec_and_mirrored_poses():
 
 
 def test_fill_rule_copies_the_first_feasible_node_outward_in_dy():
-    """The documented rule of feasibility.fill_infeasible, checked node by node: an
-    infeasible node takes the first feasible value at larger dy in its column; a column
-    with none outward takes the feasible node nearest in grid-index distance."""
+    """The documented rule of feasibility.fill_infeasible against a plain restatement of
+    it on random masks: an infeasible node takes the first feasible value at larger dy
+    in its (dx, yaw) column; a column with none outward takes the feasible node nearest
+    in grid-index distance (ties: the first in C order). Feasible nodes keep theirs."""
     from jettison.services.aero_table.feasibility import fill_infeasible
 
-    values = np.arange(2 * 4 * 3, dtype=float).reshape(2, 4, 3)[..., None]
-    feasible = np.ones((2, 4, 3), bool)
-    feasible[0, :2, 0] = False  # two nodes under a feasible one: both take dy index 2
-    feasible[1, 1:, 2] = False  # nothing feasible outward: the nearest, (1, 0, 2)
-    filled = fill_infeasible(values, feasible)
-    np.testing.assert_array_equal(filled[feasible], values[feasible])
-    assert filled[0, 0, 0, 0] == filled[0, 1, 0, 0] == values[0, 2, 0, 0]
-    for j in (1, 2, 3):
-        assert filled[1, j, 2, 0] == values[1, 0, 2, 0]
+    shape = (3, 4, 3)
+    values = np.arange(np.prod(shape), dtype=float).reshape(*shape, 1)
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        feasible = rng.random(shape) < 0.5
+        feasible[0, 0, 0] = True
+        filled = fill_infeasible(values, feasible)
+        good = [n for n in np.ndindex(*shape) if feasible[n]]
+        for i, j, k in np.ndindex(*shape):
+            outward = [(i, m, k) for m in range(j + 1, shape[1]) if feasible[i, m, k]]
+            if feasible[i, j, k]:
+                source = (i, j, k)
+            elif outward:
+                source = outward[0]
+            else:
+                source = min(good, key=lambda n: (sum((a - b) ** 2 for a, b in
+                                                      zip(n, (i, j, k), strict=True)), n))
+            assert filled[i, j, k, 0] == values[source][0]
     with pytest.raises(ValueError, match="no feasible"):
-        fill_infeasible(values, np.zeros_like(feasible))
+        fill_infeasible(values, np.zeros(shape, bool))
 
 
 def masked_table(infeasible=(0, 0, 0)) -> AeroTable:
