@@ -3,13 +3,13 @@
 One command regenerates the table that config/standard-aerotable.toml reads (after a
 change to the CFD, say); it prints the builder's progress and, last, one JSON object:
 points, feasible and refused points, build time. About 30 min on 2 cores with one
-worker (61 feasible points of 100, ~15-30 s each on the draft mesh).
+worker (63 feasible points of 120, ~25-30 s each on the draft mesh).
 
     /work/venv/bin/python benchmarks/aero_table.py [--workers 2]
 
 The grid covers the standard case's motion at 1.1 s (dx 0..5.6 m, dy 0..1.4 m, yaw
 0..-18.6 deg in table coordinates: the boosters yaw nose-out, which is a negative yaw
-of the right booster about z) with 4 x 5 x 5 nodes.
+of the right booster about z) with 4 x 5 x 6 nodes (the table run reaches -20.2 deg at 1.1 s).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 RECIPE = ROOT / "config" / "tables" / "standard-draft.toml"
 TABLE = ROOT / "config" / "tables" / "standard-draft.npz"
-GRID = "dx=0:6:4,dy=0:1.6:5,yaw=-20:0:5"
+GRID = "dx=0:6:4,dy=0:1.6:5,yaw=-25:0:6"
 PRESET = "draft"
 
 
