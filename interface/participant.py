@@ -43,6 +43,7 @@ READY_PATTERN = "participants/*/ready"
 RECENT_STEPS = 3  # messages kept per input key, to hand each step the one it is due
 # Inputs due at a step were published before the step was released: they are in flight.
 INPUT_GRACE_S = 30.0
+LEAVE_HEAD_START_S = 0.3  # s between a failing leave and dropping the liveliness token
 
 
 class ParticipantError(RuntimeError):
@@ -208,6 +209,9 @@ class ParticipantRunner:
                 f"error: {type(err).__name__}: {err}")
             self.publish(topics.leave(self.name), messages.make("jettison.ParticipantLeave",
                                                                 reason=reason))
+            # The token's loss travels apart from the leave and may overtake it: give the
+            # leave a head start, so the coordinator names the error, not a death.
+            time.sleep(LEAVE_HEAD_START_S)
             raise
         finally:
             self.participant.teardown(status)

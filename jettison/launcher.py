@@ -175,7 +175,8 @@ class Launcher:
         while (self.last_status or {}).get("state") != "failed" and time.monotonic() < deadline:
             self._show_status()
             time.sleep(0.05)
-        reason = (self.last_status or {}).get("error") or ""
+        # Its status message can be lost when it exits at once; its log keeps the cause.
+        reason = (self.last_status or {}).get("error") or coordinator_reason(coordinator.log_path)
         names = ", ".join(f"{p.name} (exit {p.popen.returncode})" for p in failed)
         tail = "; ".join(f"{p.name}: {last_line(p.log_path)}" for p in failed
                          if p.name != "coordinator")
@@ -244,3 +245,10 @@ def last_line(path: Path) -> str:
     except OSError:
         return ""
     return lines[-1] if lines else ""
+
+
+def coordinator_reason(path: Path) -> str:
+    """The cause the coordinator logged ("run failed: <cause>"), or ''."""
+    line = last_line(path)
+    _, found, cause = line.partition("run failed: ")
+    return cause.strip() if found else ""

@@ -77,6 +77,20 @@ def test_killed_participant_ends_the_run(tmp_path):
     assert completeness["missing"] == "{}"
 
 
+def test_a_participant_that_raises_is_named_with_its_error(tmp_path):
+    """The run's error says which participant failed and why (its exception), not just
+    that it died: the participant says why before its liveliness token goes."""
+    scenario = tmp_path / "failing.toml"
+    scenario.write_text((DATA / "bus_failing.toml").read_text().replace(
+        "../../config", str(Path(__file__).parents[1] / "config")))
+    out = tmp_path / "run"
+    launcher = jettison("run", str(scenario), "--out", str(out))
+    output, _ = launcher.communicate(timeout=120)
+    assert launcher.returncode != 0
+    assert "'failing'" in output and "ValueError: solver blew up at t = 0.003 s" in output, output
+    assert read_metadata(out / "run.mcap")["completeness"]["status"] == "failed"
+
+
 BAD_CASES = [
     ("unknown key", "[run]\nname = 'x'\nt_end = 1.0\ncoupling_dt = 0.001\ncolour = 'red'\n",
      "run.colour", "'red'"),

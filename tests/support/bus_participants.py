@@ -40,3 +40,19 @@ class SlowPointMass(Participant):
     def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict]:
         time.sleep(self.delay)
         return {}
+
+
+class FailingPointMass(Participant):
+    """Raises a plain exception in its step `fail_at_step` (a bug in a solver)."""
+
+    writes = ("events/failing",)
+
+    def setup(self, run: RunContext) -> None:
+        self.fail_at = int(run.options.get("fail_at_step", 3))
+        self.steps = 0
+
+    def step(self, t: float, dt: float, inputs: Inputs) -> dict[str, dict]:
+        self.steps += 1
+        if self.steps > self.fail_at:
+            raise ValueError(f"solver blew up at t = {t:.3f} s")
+        return {}
