@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -74,7 +75,12 @@ def test_killed_participant_ends_the_run(tmp_path):
     assert steps == list(range(-1, len(steps) - 1)) and len(steps) > 10  # -1: initial stage
     completeness = read_metadata(out / "run.mcap")["completeness"]
     assert completeness["status"] == "failed"
-    assert completeness["missing"] == "{}"
+    # Only what the victim had in flight when it was killed may be missing: a SIGKILL can
+    # land between its writes to the coordinator's link and to the recorder's, so its last
+    # `done` can reach one and not the other. Every other participant's record is whole.
+    missing = json.loads(completeness["missing"])
+    assert set(missing) <= {"participants/slow/done", "events/slow"}
+    assert sum(missing.values()) <= 1, missing
 
 
 def test_a_participant_that_raises_is_named_with_its_error(tmp_path):
