@@ -21,39 +21,36 @@ import numpy as np
 from numba import njit, prange
 
 from .preprocess import FARFIELD, FVMesh
+from .remesh.stencil import node_cells
 
 STENCILS = ("vertex", "face")
 
 
 @njit(cache=True)
 def _vertex_stencil(tets, node_offsets, node_cells):
-    """CSR (offsets, cells) of the distinct cells sharing a node with each cell, itself excluded."""
+    """CSR (offsets, cells) of the distinct cells sharing a node with each cell, itself
+    excluded, in one pass (the sum of the node degrees bounds each cell's count)."""
     m = tets.shape[0]
-    counts = np.zeros(m, np.int64)
-    seen = np.full(m, -1, np.int64)
+    bound = 0
     for c in range(m):
         for k in range(4):
-            node = tets[c, k]
-            for s in range(node_offsets[node], node_offsets[node + 1]):
-                j = node_cells[s]
-                if j != c and seen[j] != c:
-                    seen[j] = c
-                    counts[c] += 1
+            bound += node_offsets[tets[c, k] + 1] - node_offsets[tets[c, k]]
+    cells = np.empty(bound, np.int64)
     offsets = np.zeros(m + 1, np.int64)
-    offsets[1:] = np.cumsum(counts)
-    cells = np.empty(offsets[m], np.int64)
-    seen[:] = -1
+    seen = np.full(m, -1, np.int64)
+    n = 0
     for c in range(m):
-        n = offsets[c]
+        seen[c] = c
         for k in range(4):
             node = tets[c, k]
             for s in range(node_offsets[node], node_offsets[node + 1]):
                 j = node_cells[s]
-                if j != c and seen[j] != c:
+                if seen[j] != c:
                     seen[j] = c
                     cells[n] = j
                     n += 1
-    return offsets, cells
+        offsets[c + 1] = n
+    return offsets, cells[:n].copy()
 
 
 def cell_stencil(mesh: FVMesh, stencil: str) -> tuple[np.ndarray, np.ndarray]:
@@ -66,11 +63,8 @@ def cell_stencil(mesh: FVMesh, stencil: str) -> tuple[np.ndarray, np.ndarray]:
         return offsets, nb[nb >= 0].astype(np.int64)
     if stencil != "vertex":
         raise ValueError(f"[cfd] gradient_stencil = {stencil!r}; choose one of {list(STENCILS)}")
-    flat = mesh.tets.ravel()
-    node_offsets = np.zeros(mesh.nodes.shape[0] + 1, np.int64)
-    np.cumsum(np.bincount(flat, minlength=mesh.nodes.shape[0]), out=node_offsets[1:])
-    node_cells = (np.argsort(flat, kind="stable") // 4).astype(np.int64)
-    return _vertex_stencil(mesh.tets, node_offsets, node_cells)
+    node_offsets, cells_of_node = node_cells(mesh.tets, mesh.nodes.shape[0])
+    return _vertex_stencil(mesh.tets, node_offsets, cells_of_node)
 
 
 def ghost_points(mesh: FVMesh) -> np.ndarray:
