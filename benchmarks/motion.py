@@ -162,7 +162,7 @@ def remesh_count(preset: str, ds: float = 0.001) -> dict:
 
     root = Path(__file__).resolve().parents[1]
     scenario = tomllib.loads((root / "config" / "standard.toml").read_text())
-    moving = MovingMesh(lambda p: generate_mesh(scenario, preset, p), poses(motions(scenario, 0.0)))
+    moving = MovingMesh(lambda p, box: generate_mesh(scenario, preset, p, box), poses(motions(scenario, 0.0)))
     at, started = [], time.perf_counter()
     for n in range(1, int(round(1.0 / ds)) + 1):
         step = moving.advance(poses(motions(scenario, n * ds)), 1e-3)

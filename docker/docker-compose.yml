@@ -63,6 +63,15 @@ services:
     <<: *service
     command: ["cfd"]
     profiles: ["aero"]
+    environment:
+      <<: *environment
+      # Compiled Numba kernels and converged t0 flows outlive the container: without
+      # this every run recompiles (~1 min) and re-converges its t0 flow (~5 min, coarse).
+      NUMBA_CACHE_DIR: /cache/numba
+      JETTISON_CACHE_DIR: /cache
+    volumes:
+      - ${JETTISON_SCENARIO_DIR:-../config}:/scenarios:ro
+      - jettison-cache:/cache
 
   coordinator:
     <<: *service
@@ -70,3 +79,6 @@ services:
     environment:
       <<: *environment
       JETTISON_OBSERVERS: ${JETTISON_OBSERVERS:-recorder}
+
+volumes:
+  jettison-cache: {}   # `down -v` removes it

@@ -58,7 +58,7 @@ def case():
     raw = generate_mesh(scenario, "draft", poses)
     equivalent = copy.deepcopy(scenario)
     equivalent["flow"] = equivalent_flow(scenario, W)
-    steady = CoupledFlow(equivalent, lambda p: raw, poses, DT, CoupledSettings())
+    steady = CoupledFlow(equivalent, lambda p, box: raw, poses, DT, CoupledSettings())
     assert steady.converge_steady()["residual_drop"] >= 4.0
     cm = poses["booster"][0]
     return scenario, raw, poses, steady.U.copy(), steady.loads({"booster": cm})["booster"]
@@ -70,7 +70,7 @@ def test_moving_body_carries_the_equivalent_steady_load(case, coupling):
     force_ref, moment_ref = np.asarray(reference["force"]), np.asarray(reference["moment"])
     scale = np.linalg.norm(force_ref)
     assert abs(force_ref[1]) > 0.2 * scale  # the sideslip load is large: a real check
-    moving = CoupledFlow(scenario, lambda p: raw, poses, DT, CoupledSettings(coupling=coupling))
+    moving = CoupledFlow(scenario, lambda p, box: raw, poses, DT, CoupledSettings(coupling=coupling))
     moving.U[:] = galilean_shift(U_steady, W)
     moving.refresh()
     cm0, q = poses["booster"]
@@ -97,7 +97,7 @@ def test_remesh_mid_run_conserves_and_stays_within_the_mesh_to_mesh_spread(case)
     from jettison.services.cfd.motion.watch import WatchSettings
 
     scenario, raw, poses, U_steady, reference = case
-    mesher = lambda p: raw if p is poses else generate_mesh(scenario, "draft", p)  # noqa: E731
+    mesher = lambda p, box: raw if p is poses else generate_mesh(scenario, "draft", p, box)  # noqa: E731
     moving = CoupledFlow(scenario, mesher, poses, DT, CoupledSettings(),
                          watch=WatchSettings(min_quality_ratio=0.97))
     moving.U[:] = galilean_shift(U_steady, W)
@@ -122,7 +122,8 @@ def test_remesh_mid_run_conserves_and_stays_within_the_mesh_to_mesh_spread(case)
         assert abs(record[key]) < 1e-12, record
     equivalent = copy.deepcopy(scenario)
     equivalent["flow"] = equivalent_flow(scenario, W)
-    steady_new = CoupledFlow(equivalent, lambda p: new_raw, {"booster": remesh_pose}, DT, CoupledSettings())
+    steady_new = CoupledFlow(equivalent, lambda p, box: new_raw, {"booster": remesh_pose}, DT,
+                             CoupledSettings())
     steady_new.converge_steady()
     new_ref = steady_new.loads({"booster": remesh_pose[0]})["booster"]
     spread_f = np.abs(np.subtract(new_ref["force"], reference["force"]))

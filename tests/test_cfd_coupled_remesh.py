@@ -30,9 +30,9 @@ def test_a_mesh_gone_bad_is_regenerated_before_the_step():
     poses = initial_poses(scenario)
     meshed_at = []
 
-    def mesher(p):
+    def mesher(p, box):
         meshed_at.append(np.array(p["booster"][0]))
-        return generate_mesh(scenario, "draft", p)
+        return generate_mesh(scenario, "draft", p, box)
 
     watch = WatchSettings(min_quality_ratio=0.8, lookahead_steps=0.0)
     flow = CoupledFlow(scenario, mesher, poses, DT, CoupledSettings(dual_subiterations=3), watch)

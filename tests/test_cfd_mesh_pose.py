@@ -11,6 +11,7 @@ import pytest
 
 from jettison.interface.shapes import revolution_from_scenario
 from jettison.services.cfd.mesh.checks import area_vectors, faceting_volume_bound
+from jettison.services.cfd.mesh.farfield import FarField
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_volumes
 from jettison.services.cfd.mesh.symmetry import SymmetryError
@@ -176,3 +177,25 @@ def test_regeneration_is_deterministic(moved):
     again = generate_mesh(scenario, "draft", poses={"booster_right": pose})
     assert np.array_equal(again.nodes, mesh.nodes) and np.array_equal(again.tets, mesh.tets)
     assert np.array_equal(again.boundary_faces, mesh.boundary_faces)
+
+
+def test_a_remesh_grows_the_far_field_to_keep_the_booster_clear_of_it():
+    """Reference: the box rule (mesh/farfield.py) by hand. The t = 0 box is set by the
+    bodies' x extent L = 19 m: its outflow face lies 0.25 L = 4.75 m behind the core's
+    base, at x = 23.75 m. A booster 8 m downstream (tail at x = 17.5 + 8 = 25.5 m, the
+    standard case's drift by 1.1 s) lies outside it: refused without `enclose`, and
+    with it the outflow face moves to 25.5 + 4.75 m while every other face keeps the
+    previous box (given here 1 m wider in +y than the t = 0 box, which must be kept)."""
+    scenario = load_standard()
+    pose = (BOOSTER_CM + [8.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])
+    with pytest.raises(Exception, match="far-field box"):
+        generate_mesh(scenario, "draft", poses={"booster_right": pose})
+    t0 = FarField.from_info(generate_mesh(scenario, "draft").info["farfield"])
+    assert t0.upper[0] == pytest.approx(19.0 + 0.25 * 19.0, abs=1e-6)
+    previous = FarField(t0.lower, t0.upper + [0.0, 1.0, 0.0], t0.upstream, t0.downstream, t0.lateral)
+    mesh = generate_mesh(scenario, "draft", poses={"booster_right": pose}, enclose=previous)
+    box = FarField.from_info(mesh.info["farfield"])
+    assert box.upper[0] == pytest.approx(17.5 + 8.0 + 4.75, abs=1e-4)
+    assert np.allclose(box.upper[1:], previous.upper[1:]) and np.allclose(box.lower, t0.lower)
+    assert mesh.nodes[:, 0].max() == pytest.approx(box.upper[0], abs=1e-9)
+    assert mesh.nodes[:, 1].max() == pytest.approx(box.upper[1], abs=1e-9)

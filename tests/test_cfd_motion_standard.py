@@ -44,7 +44,8 @@ def separation_poses(scenario, s):
 
 @pytest.fixture(scope="module")
 def moving(scenario):
-    return MovingMesh(lambda poses: generate_mesh(scenario, "draft", poses), separation_poses(scenario, 0.0))
+    return MovingMesh(lambda poses, box: generate_mesh(scenario, "draft", poses, box),
+                      separation_poses(scenario, 0.0))
 
 
 def test_boosters_rigid_core_and_far_field_fixed(scenario, moving):

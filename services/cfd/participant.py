@@ -64,7 +64,7 @@ class CfdParticipant(Participant):
         self.t_end, self.dt = run.t_end, run.dt
         self.bodies = list(scenario.get("bodies", {}))
         self.poses = initial_poses(scenario)
-        self.flow = CoupledFlow(scenario, lambda p: generate_mesh(scenario, self.preset, p),
+        self.flow = CoupledFlow(scenario, lambda p, box: generate_mesh(scenario, self.preset, p, box),
                                 self.poses, run.dt, self.settings)
         self.cache_key = steady_key(self.flow.moving.raw, scenario["flow"], cfd)
         log.info("cfd: %d cells (%s)", self.flow.mesh.n_cells, self.preset)

@@ -52,9 +52,9 @@ class Timers:
 
 
 class CoupledFlow:
-    """One run's flow. mesher(poses) -> RawMesh; poses: body -> (CM world m, quaternion
-    (w, x, y, z) scalar first) at t0; dt: the coupling step, s; watch: when to remesh
-    (motion/watch.py; default its defaults)."""
+    """One run's flow. mesher(poses, enclose) -> RawMesh (motion/moving_mesh.py);
+    poses: body -> (CM world m, quaternion (w, x, y, z) scalar first) at t0; dt: the
+    coupling step, s; watch: when to remesh (motion/watch.py; default its defaults)."""
 
     def __init__(self, scenario: dict, mesher: Callable, poses: Poses, dt: float,
                  settings: CoupledSettings, watch: WatchSettings | None = None):
@@ -166,6 +166,7 @@ class CoupledFlow:
                   "mass_error": float(errors[0]), "energy_error": float(errors[4]),
                   "momentum_error": float(np.max(np.abs(errors[1:4]))),
                   "points_outside": int(report.points_outside),
+                  "volume_change_m3": round(report.volume_new_m3 - report.volume_old_m3, 3),
                   "min_quality_before": float(watch.now.min_quality),
                   "quality_limit": float(watch.quality_limit),
                   "wall_s": round(seconds, 3), "count": self.moving.remeshes}

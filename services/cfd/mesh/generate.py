@@ -29,7 +29,7 @@ import numpy as np
 from .bodies import PlacedBody, placed_bodies
 from .errors import MeshInputError
 from .extract import mesh_arrays
-from .farfield import FarField, far_field_box, reference_bounds
+from .farfield import FarField, current_bounds, far_field_box, grown_box, reference_bounds
 from .occ_geometry import (
     body_solid,
     boundary_surface_kinds,
@@ -67,14 +67,19 @@ DISTANCE_SAMPLES = 2e5  # sampling points of the Distance field of imported bodi
 WALL_MATCH_TOLERANCE = 1e-4  # m, median |signed distance| of a wall's nodes to its body
 
 
-def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = None) -> RawMesh:
-    """Tetrahedral mesh of the fluid around the scenario's bodies at `poses`."""
+def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = None,
+                  enclose: FarField | None = None) -> RawMesh:
+    """Tetrahedral mesh of the fluid around the scenario's bodies at `poses`.
+
+    enclose: at a remesh during a run, the previous mesh's far-field box; the new box
+    holds it and keeps the t = 0 clearances from the bodies where they are now
+    (farfield.grown_box). None: the t = 0 box."""
     started = time.perf_counter()
     sizes = preset_sizes(preset)
     planes = symmetry_planes(scenario)
     bodies = placed_bodies(scenario, poses)
     with gmsh_model("jettison_fluid", _gmsh_options(sizes)):
-        box = _far_field(scenario, bodies, planes)
+        box = _far_field(scenario, bodies, planes, enclose)
         meshed, mirror_of = bodies_in_domain(bodies, planes)
         _check_inside(meshed, box, planes)
         _check_apart(bodies)
@@ -94,9 +99,7 @@ def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = N
     faces = orient_boundary(tets, faces, len(nodes))
     info = quality_summary(nodes, tets)
     info.update(preset=preset, sizes=dict(sizes), generation_s=time.perf_counter() - started,
-                farfield={"lower_m": box.lower.tolist(), "upper_m": box.upper.tolist(),
-                          "upstream_m": box.upstream, "downstream_m": box.downstream,
-                          "lateral_m": box.lateral},
+                farfield=box.as_info(),
                 mirror_of=mirror_of, bodies=[body.name for body in meshed])
     return RawMesh(nodes=nodes, tets=tets, boundary_faces=faces,
                    boundary_patch=surface_patch[owner].astype(np.int32), patches=patches,
@@ -113,9 +116,12 @@ def occ_synchronize() -> None:
     gmsh.model.occ.synchronize()
 
 
-def _far_field(scenario: dict, bodies: list[PlacedBody], planes) -> FarField:
+def _far_field(scenario: dict, bodies: list[PlacedBody], planes, enclose: FarField | None) -> FarField:
     imported = {b.name: imported_reference_bounds(b) for b in bodies if b.revolution is None}
-    return far_field_box(scenario, reference_bounds(bodies, imported), planes)
+    box = far_field_box(scenario, reference_bounds(bodies, imported), planes)
+    if enclose is None:
+        return box
+    return grown_box(box, current_bounds(bodies, imported), enclose, planes)
 
 
 def _check_inside(bodies: list[PlacedBody], box: FarField, planes) -> None:

@@ -9,8 +9,11 @@ world (3,) m, quaternion (w, x, y, z) scalar first)):
         solver's step; after the step, if step.decision is REMESH_AFTER, call
         moving.remesh(U^{n+1}) (at the poses of t^{n+1}) and restart the solver.
 A remesh regenerates the mesh at the current poses (they become the new reference
-poses of the deformation), transfers U conservatively (remesh/transfer.py) and starts
-a new ALE history (first step BDF1).
+poses of the deformation), in a far-field box that holds the previous one (the
+mesher's `enclose`; the box grows as the bodies drift, mesh/farfield.py), transfers U
+conservatively (remesh/transfer.py; what the grown box adds is filled from the
+nearest old cell and counted as added, not conserved) and starts a new ALE history
+(first step BDF1).
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import CfdInputError
+from ..mesh.farfield import FarField
 from ..mesh.raw import RawMesh
 from ..preprocess import FVMesh, build_fv_mesh
 from ..remesh.transfer import TransferReport, transfer_solution
@@ -41,8 +45,10 @@ class MotionStep:
 
 
 class MovingMesh:
-    """One run's mesh: `mesher(poses) -> RawMesh` makes a mesh with the bodies at `poses`
-    (e.g. lambda p: generate_mesh(scenario, preset, p)). Bodies missing from the initial
+    """One run's mesh: `mesher(poses, enclose) -> RawMesh` makes a mesh with the bodies at
+    `poses` in a far-field box that holds `enclose` (None at the start; at a remesh the
+    current mesh's box, FarField, when its info records one), e.g.
+    lambda p, box: generate_mesh(scenario, preset, p, box). Bodies missing from the initial
     poses stay where the mesher puts them by default (their t = 0 poses) for the whole
     run; a body missing from a later step's poses keeps its last pose."""
 
@@ -54,7 +60,7 @@ class MovingMesh:
         self.watch_settings = watch
         self.flux_geometry = flux_geometry
         self.remeshes = 0
-        self._start(mesher(dict(poses)), dict(poses))
+        self._start(mesher(dict(poses), None), dict(poses))
 
     def _start(self, raw: RawMesh, poses: Poses) -> None:
         self.raw = raw
@@ -91,9 +97,16 @@ class MovingMesh:
         # The current mesh in the solver's cell order (build_fv_mesh would renumber the
         # cells by their moved centroids): the tracked mesh's geometry at the current nodes.
         old = moved_fv_mesh(self.mesh, self.ale.nodes, self.ale.face_nodes)
-        self._start(self.mesher(dict(self.poses)), self.poses)
+        old_box = self.farfield
+        self._start(self.mesher(dict(self.poses), old_box), self.poses)
         self.remeshes += 1
-        return transfer_solution(old, U, self.mesh, **transfer_options)
+        return transfer_solution(old, U, self.mesh, old_domain=old_box, **transfer_options)
+
+    @property
+    def farfield(self) -> FarField | None:
+        """The current mesh's far-field box, if its mesher recorded one."""
+        info = self.raw.info.get("farfield")
+        return FarField.from_info(info) if info else None
 
 
 def _pose(pose) -> tuple[np.ndarray, np.ndarray]:
