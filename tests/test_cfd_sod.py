@@ -127,3 +127,38 @@ def test_sod_dual_time_bdf2():
         assert stats.drop >= settings.subiteration_drop or stats.subiterations == settings.max_subiterations
     err = _l1_density_error(mesh, U)
     assert err < 0.9 / 100, err
+
+
+def test_lagged_gradients_reach_the_same_step_solution():
+    """Reference: the sub-iterations solve R*(U) = 0; with gradients and limiter
+    recomputed only every second sub-iteration (gradient_every = 2) the fixed point is
+    the same, because at a fixed point the lagged gradients are the current ones. Both
+    steppers, iterated far past convergence on the same Sod step, must agree to
+    what the remaining residual allows (1e-9 of the state), while a step solved only
+    to the usual 3-order drop differs by more (so the comparison can fail)."""
+    converged = {}
+    for every in (1, 2):
+        mesh, op, U = _sod_setup(100)
+        settings = DualTimeSettings(dt=2.0e-3, subiteration_drop=12.0, max_subiterations=400, cfl=20.0,
+                                    gradient_every=every)
+        DualTimeStepper(op, settings, U).step(U)
+        converged[every] = U
+    assert np.abs(converged[2] - converged[1]).max() < 1e-9
+    mesh, op, U = _sod_setup(100)
+    DualTimeStepper(op, DualTimeSettings(dt=2.0e-3, subiteration_drop=3.0, max_subiterations=60, cfl=20.0,
+                                         gradient_every=2), U).step(U)
+    assert np.abs(U - converged[1]).max() > 1e-7
+
+
+def test_after_a_step_the_face_fluxes_are_those_of_the_new_state():
+    """Reference: the loads come from the face fluxes the operator holds after a step.
+    After the last sub-iteration's update the stepper evaluates the residual once more,
+    so at first order (no gradients, nothing lagged) those fluxes must equal a fresh
+    evaluation at U^{n+1} exactly; without it they would be one update old."""
+    mesh, op, U = _sod_setup(100)
+    op.order = 1
+    stepper = DualTimeStepper(op, DualTimeSettings(dt=2.0e-3, subiteration_drop=12.0, max_subiterations=3), U)
+    assert stepper.step(U).subiterations == 3
+    after_step = op.face_flux.copy()
+    op.residual(U, np.zeros_like(U))
+    assert np.array_equal(after_step, op.face_flux)

@@ -152,6 +152,9 @@ class SpatialOperator:
         self.face_lambda = np.zeros(nf)
         self.spectral = np.zeros(m)
         self.freeze_limiter = False
+        # True: keep grad, phi from the last evaluation (lagged reconstruction, see
+        # time/dual.py's gradient_every); the fixed point R(U) = 0 is the same.
+        self.reuse_gradients = False
         self.eps2_cell = venkatakrishnan_eps2(mesh.cell_volume, venkat_k, limiter_length)
         speed = max(free_stream.speed, free_stream.sound_speed)
         self.scale2 = np.array([free_stream.density, speed, speed, speed, free_stream.pressure]) ** 2
@@ -166,7 +169,7 @@ class SpatialOperator:
         conservative_to_primitive(U, self.gamma, self.W)
         boundary_ghosts(self.W, m.face_owner, m.face_normal, m.face_kind, self.face_vgn,
                         m.n_interior, self.winf, self.gamma, self.ghost)
-        if self.order == 2:
+        if self.order == 2 and not self.reuse_gradients:
             if self.freeze_limiter:
                 self.stencil.gradients(self.W, self.ghost, self.grad)
             else:

@@ -81,6 +81,7 @@ class CoupledFlow:
         self.stepper = AleDualTimeStepper(
             self.op, DualTimeSettings(dt=self.dt, subiteration_drop=s.dual_drop,
                                       max_subiterations=s.dual_subiterations, cfl=s.dual_cfl,
+                                      gradient_every=s.dual_gradient_every,
                                       omega=self.steady.omega),
             self.U, self.operator_options["venkat_k"], self.operator_options["limiter_length"],
             predictor=s.dual_predictor)

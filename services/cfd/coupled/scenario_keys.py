@@ -20,6 +20,8 @@ COUPLED_KEYS = {
     "dual_cfl": Key("float", None, (positive,), "pseudo-time CFL of the dual-time sub-iterations"),
     "dual_subiterations": Key("int", None, (_at_least_one,), "dual-time sub-iterations per step at most"),
     "dual_drop": Key("float", None, (non_negative,), "orders of residual drop that end a step"),
+    "dual_gradient_every": Key("int", None, (_at_least_one,),
+                               "dual-time sub-iterations per recomputation of gradients and limiter"),
     "dual_predictor": Key("str", None, (one_of("previous", "extrapolate"),),
                           "start of the sub-iterations: U^n or the extrapolation of V U"),
     "quasi_steady_iterations": Key("int", None, (_at_least_one,), "iterations per step (quasi_steady)"),

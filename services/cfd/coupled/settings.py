@@ -7,6 +7,7 @@ from participants.<cfd>.options, [cfd] winning:
   dual_cfl              pseudo-time CFL of the sub-iterations              default 50
   dual_subiterations    sub-iterations per step at most                    default 10
   dual_drop             orders of residual drop that end a step            default 2.0
+  dual_gradient_every   sub-iterations per gradient/limiter update         default 1
   dual_predictor        "previous" | "extrapolate": sub-iterations' start   default "previous"
   quasi_steady_iterations  steady iterations per step (quasi_steady)      default 5
   steady_cache          reuse a converged t0 flow (cache.py)               default true
@@ -30,6 +31,7 @@ class CoupledSettings:
     dual_cfl: float = 50.0
     dual_subiterations: int = 10
     dual_drop: float = 2.0
+    dual_gradient_every: int = 1
     dual_predictor: str = "previous"
     quasi_steady_iterations: int = 5
     steady_cache: bool = True
@@ -47,6 +49,7 @@ def coupled_settings(cfd: dict, options: dict | None = None) -> CoupledSettings:
         dual_cfl=_number(table, "dual_cfl", 50.0, 1e-6),
         dual_subiterations=_number(table, "dual_subiterations", 10, 1, integer=True),
         dual_drop=_number(table, "dual_drop", 2.0, 0.0),
+        dual_gradient_every=_number(table, "dual_gradient_every", 1, 1, integer=True),
         dual_predictor=_choice(table, "dual_predictor", "previous", PREDICTORS),
         quasi_steady_iterations=_number(table, "quasi_steady_iterations", 5, 1, integer=True),
         steady_cache=cache,

@@ -7,6 +7,15 @@ by pseudo-time LU-SGS iterations whose diagonal adds the physical-time term:
   D_i = S_i (1/CFL + omega/2) + c V_i / dt,  c = 3/2 (BDF2) or 1 (BDF1).
 Sub-iterations stop when RMS(R*_rho / V) has dropped by `subiteration_drop` orders
 below its value at the first sub-iteration, or after `max_subiterations`.
+
+`gradient_every = k` recomputes the reconstruction gradients and the limiter only on
+sub-iterations 1, 1 + k, 1 + 2k, ...; the others reuse them. The vertex-stencil
+gradients are about 60 % of a residual evaluation, and the sub-iterations converge to
+the same U^{n+1} (at a fixed point the lagged gradients are the current ones); the
+first sub-iteration always has fresh gradients of the predicted U.
+After the last update the residual is evaluated once more, with the gradients as they
+are (about 40 % of a sub-iteration): the face fluxes, hence the wall pressure and the
+loads, are then those of U^{n+1}, not of the state one update earlier.
 """
 
 from __future__ import annotations
@@ -26,6 +35,7 @@ class DualTimeSettings:
     max_subiterations: int = 50
     cfl: float = 50.0  # pseudo-time CFL
     omega: float = 1.0
+    gradient_every: int = 1  # sub-iterations per recomputation of gradients and limiter
 
 
 @dataclass
@@ -66,6 +76,7 @@ class DualTimeStepper:
         R = self.inner.R
         norm0, drop, used = None, 0.0, 0
         for used in range(1, s.max_subiterations + 1):  # noqa: B007 (reported after the loop)
+            op.reuse_gradients = (used - 1) % s.gradient_every != 0
             op.residual(U, R)
             Rstar, c = self._unsteady_residual(U, Un, self.previous, R)
             norm = density_residual_norm(Rstar, op.mesh.cell_volume)
@@ -75,6 +86,10 @@ class DualTimeStepper:
                 break
             diagonal = op.spectral * (1.0 / s.cfl + 0.5 * s.omega) + c * op.mesh.cell_volume / s.dt
             self.inner.implicit_update(U, Rstar, diagonal)
+        else:  # no break: U was updated after the last residual; face fluxes of U^{n+1}
+            op.reuse_gradients = True
+            op.residual(U, R)
+        op.reuse_gradients = False
         self.previous = Un
         self.time += s.dt
         return StepStats(subiterations=used, drop=drop)
