@@ -30,6 +30,8 @@ T_END_FULL = 1.1
 
 
 def scenario_text(args) -> str:
+    subiterations = ("" if args.subiterations is None else
+                     f"dual_subiterations = {args.subiterations}\nquasi_steady_iterations = {args.subiterations}\n")
     return f"""extends = "{STANDARD}"
 [run]
 name = "bench-coupled"
@@ -39,9 +41,7 @@ step_timeout_s = 900.0
 preset = "{args.preset}"
 [participants.cfd.options]
 coupling = "{args.coupling}"
-dual_subiterations = {args.subiterations}
-quasi_steady_iterations = {args.subiterations}
-field_every = 50
+{subiterations}field_every = 50
 steady_cache = {str(args.cache).lower()}
 """
 
@@ -75,7 +75,8 @@ def main() -> None:
     parser.add_argument("--preset", default="coarse", choices=("draft", "coarse", "medium", "fine"))
     parser.add_argument("--t-end", type=float, default=T_END_FULL)
     parser.add_argument("--coupling", default="dual_time", choices=("dual_time", "quasi_steady"))
-    parser.add_argument("--subiterations", type=int, default=10)
+    parser.add_argument("--subiterations", type=int, default=None,
+                        help="per step (default: the scenario's, services/cfd/coupled/settings.py)")
     parser.add_argument("--cache", action="store_true", help="reuse a cached steady t0 flow")
     parser.add_argument("--out", default=None, help="keep the run folder here (default: a temporary one)")
     args = parser.parse_args()

@@ -91,26 +91,35 @@ def _stencil_point(s, c, xc, xg, offsets, cells, cell_faces, cell_neighbours, n_
 
 @njit(cache=True, parallel=True)
 def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_interior, xg):
-    """A^{-1} (M, 3, 3) of every cell's stencil (neighbours and own ghosts)."""
+    """A^{-1} (M, 3, 3) of every cell's stencil (neighbours and own ghosts).
+
+    A is symmetric positive definite and O(1) (weights 1/|d|^2), so the adjugate over
+    the determinant is accurate; scalar accumulators keep the parallel loop free of
+    allocations (this runs every coupling step on a moving mesh)."""
     m = xc.shape[0]
     inv = np.empty((m, 3, 3))
+    skip = -1 - xg.shape[0]
     for c in prange(m):
-        a = np.zeros((3, 3))
+        a00 = a01 = a02 = a11 = a12 = a22 = 0.0
         for s in range(offsets[c], offsets[c + 1] + 4):
             j, px, py, pz = _stencil_point(s, c, xc, xg, offsets, cells, cell_faces,
                                            cell_neighbours, n_interior)
-            if j == -1 - xg.shape[0]:
+            if j == skip:
                 continue
             d0, d1, d2 = px - xc[c, 0], py - xc[c, 1], pz - xc[c, 2]
             w = 1.0 / (d0 * d0 + d1 * d1 + d2 * d2)
-            a[0, 0] += w * d0 * d0
-            a[0, 1] += w * d0 * d1
-            a[0, 2] += w * d0 * d2
-            a[1, 1] += w * d1 * d1
-            a[1, 2] += w * d1 * d2
-            a[2, 2] += w * d2 * d2
-        a[1, 0], a[2, 0], a[2, 1] = a[0, 1], a[0, 2], a[1, 2]
-        inv[c] = np.linalg.inv(a)
+            a00 += w * d0 * d0
+            a01 += w * d0 * d1
+            a02 += w * d0 * d2
+            a11 += w * d1 * d1
+            a12 += w * d1 * d2
+            a22 += w * d2 * d2
+        c00, c01, c02 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11
+        c11, c12, c22 = a00 * a22 - a02 * a02, a01 * a02 - a00 * a12, a00 * a11 - a01 * a01
+        r = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02)
+        inv[c, 0, 0], inv[c, 0, 1], inv[c, 0, 2] = c00 * r, c01 * r, c02 * r
+        inv[c, 1, 0], inv[c, 1, 1], inv[c, 1, 2] = c01 * r, c11 * r, c12 * r
+        inv[c, 2, 0], inv[c, 2, 1], inv[c, 2, 2] = c02 * r, c12 * r, c22 * r
     return inv
 
 

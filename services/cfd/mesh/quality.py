@@ -14,15 +14,27 @@ import numpy as np
 from numba import njit, prange
 
 
+@njit(cache=True)
+def _edge(nodes, i, j):
+    return nodes[j, 0] - nodes[i, 0], nodes[j, 1] - nodes[i, 1], nodes[j, 2] - nodes[i, 2]
+
+
+@njit(cache=True)
+def _six_volume(nodes, a, b, c, d):
+    """6 V of tet (a, b, c, d), signed; scalar arithmetic (no temporaries: this runs on
+    every tet twice per coupling step, in the quality watch)."""
+    u0, u1, u2 = _edge(nodes, a, b)
+    v0, v1, v2 = _edge(nodes, a, c)
+    w0, w1, w2 = _edge(nodes, a, d)
+    return u0 * (v1 * w2 - v2 * w1) - u1 * (v0 * w2 - v2 * w0) + u2 * (v0 * w1 - v1 * w0)
+
+
 @njit(cache=True, parallel=True)
 def tet_volumes(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
     """Signed volume (m³) of every tetrahedron, (M,)."""
     out = np.empty(tets.shape[0])
     for k in prange(tets.shape[0]):
-        a, b, c, d = nodes[tets[k, 0]], nodes[tets[k, 1]], nodes[tets[k, 2]], nodes[tets[k, 3]]
-        u, v, w = b - a, c - a, d - a
-        out[k] = (u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
-                  + u[2] * (v[0] * w[1] - v[1] * w[0])) / 6.0
+        out[k] = _six_volume(nodes, tets[k, 0], tets[k, 1], tets[k, 2], tets[k, 3]) / 6.0
     return out
 
 
@@ -31,15 +43,12 @@ def tet_mean_ratio(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
     """Mean-ratio quality of every tetrahedron in [0, 1], 1 = regular, (M,)."""
     out = np.empty(tets.shape[0])
     for k in prange(tets.shape[0]):
-        p = nodes[tets[k]]
-        u, v, w = p[1] - p[0], p[2] - p[0], p[3] - p[0]
-        volume = abs(u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
-                     + u[2] * (v[0] * w[1] - v[1] * w[0])) / 6.0
+        volume = abs(_six_volume(nodes, tets[k, 0], tets[k, 1], tets[k, 2], tets[k, 3])) / 6.0
         edges2 = 0.0
         for i in range(4):
             for j in range(i + 1, 4):
-                e = p[j] - p[i]
-                edges2 += e[0] * e[0] + e[1] * e[1] + e[2] * e[2]
+                e0, e1, e2 = _edge(nodes, tets[k, i], tets[k, j])
+                edges2 += e0 * e0 + e1 * e1 + e2 * e2
         out[k] = 12.0 * (3.0 * volume) ** (2.0 / 3.0) / edges2 if edges2 > 0.0 else 0.0
     return out
 

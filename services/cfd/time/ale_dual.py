@@ -61,13 +61,12 @@ class AleDualTimeStepper(DualTimeStepper):
         self.venkat_k, self.limiter_length = venkat_k, limiter_length
         self.ale: AleStep | None = None
 
+    def _volumes(self):
+        a = self.ale
+        return a.volume_new, a.volume_old, (a.volume_older if a.volume_older is not None else a.volume_old)
+
     def _unsteady_residual(self, U, Un, Unm1, R):
-        a, dt = self.ale, self.settings.dt
-        v_new, v_old = a.volume_new[:, None], a.volume_old[:, None]
-        if a.scheme == "bdf1" or Unm1 is None:
-            return R + (v_new * U - v_old * Un) / dt, 1.0
-        v_older = a.volume_older[:, None]
-        return R + (3.0 * v_new * U - 4.0 * v_old * Un + v_older * Unm1) / (2.0 * dt), 1.5
+        return super()._unsteady_residual(U, Un, None if self.ale.scheme == "bdf1" else Unm1, R)
 
     def step(self, U: np.ndarray, ale_step: AleStep | None = None) -> StepStats:
         """U (in place) from U^n on the t^n mesh to U^{n+1} on ale_step's mesh."""

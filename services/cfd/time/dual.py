@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit, prange
 
 from ..residual import SpatialOperator
 from .steady import SteadySettings, SteadySolver, density_residual_norm
@@ -36,6 +37,20 @@ class DualTimeSettings:
     cfl: float = 50.0  # pseudo-time CFL
     omega: float = 1.0
     gradient_every: int = 1  # sub-iterations per recomputation of gradients and limiter
+
+
+@njit(cache=True, parallel=True)
+def bdf_residual(R, U, Un, Unm1, v_new, v_old, v_older, dt, bdf2, out):
+    """out = R + (V^{n+1} U - V^n U^n) / dt (BDF1), or
+    R + (3 V^{n+1} U - 4 V^n U^n + V^{n-1} U^{n-1}) / (2 dt) (BDF2), per cell; one
+    pass, no temporaries (Unm1, v_older unused for BDF1)."""
+    for c in prange(R.shape[0]):
+        for k in range(R.shape[1]):
+            if bdf2:
+                out[c, k] = R[c, k] + (3.0 * v_new[c] * U[c, k] - 4.0 * v_old[c] * Un[c, k]
+                                       + v_older[c] * Unm1[c, k]) / (2.0 * dt)
+            else:
+                out[c, k] = R[c, k] + (v_new[c] * U[c, k] - v_old[c] * Un[c, k]) / dt
 
 
 @dataclass
@@ -53,13 +68,22 @@ class DualTimeStepper:
         self.inner = SteadySolver(op, SteadySettings(omega=settings.omega))
         self.previous = None  # U^{n-1}
         self.time = 0.0
+        self.Rstar = np.zeros_like(U)
+
+    def _volumes(self):
+        """(V^{n+1}, V^n, V^{n-1}) per cell: one fixed volume here."""
+        V = self.op.mesh.cell_volume
+        return V, V, V
 
     def _unsteady_residual(self, U, Un, Unm1, R):
-        V = self.op.mesh.cell_volume[:, None]
-        dt = self.settings.dt
-        if Unm1 is None:
-            return R + V * (U - Un) / dt, 1.0
-        return R + V * (3.0 * U - 4.0 * Un + Unm1) / (2.0 * dt), 1.5
+        """(R*, c): the unsteady residual, and the physical-time diagonal factor c."""
+        v_new, v_old, v_older = self._volumes()
+        bdf2 = Unm1 is not None
+        if self.Rstar.shape != U.shape:
+            self.Rstar = np.zeros_like(U)
+        bdf_residual(R, U, Un, Unm1 if bdf2 else Un, v_new, v_old, v_older, self.settings.dt, bdf2,
+                     self.Rstar)
+        return self.Rstar, (1.5 if bdf2 else 1.0)
 
     def step(self, U: np.ndarray) -> StepStats:
         """U (in place) from U^n to U^{n+1}; returns the sub-iterations used and the drop."""
