@@ -30,8 +30,8 @@ T_END_FULL = 1.1
 
 
 def scenario_text(args) -> str:
-    subiterations = ("" if args.subiterations is None else
-                     f"dual_subiterations = {args.subiterations}\nquasi_steady_iterations = {args.subiterations}\n")
+    n = args.subiterations
+    subiterations = "" if n is None else f"dual_subiterations = {n}\nquasi_steady_iterations = {n}\n"
     return f"""extends = "{STANDARD}"
 [run]
 name = "bench-coupled"
