@@ -121,6 +121,8 @@ def test_fields_and_timing_events(run):
     assert steps == [(s, n) for s in (-1, 1, 3) for n in ("slice_z0", "surface_pressure")]
     for f in fields:
         points, pressure = np.asarray(f["arrays"]["points_m"]), np.asarray(f["arrays"]["pressure_pa"])
+        triangles = np.asarray(f["arrays"]["triangles"])
+        assert triangles.shape[1] == 3 and triangles.min() == 0 and triangles.max() == len(points) - 1
         assert points.shape == (len(pressure), 3) and len(pressure) > 100
         assert np.all(np.isfinite(pressure)) and pressure.max() < 1.05 * PITOT_PA
         if f["name"] == "slice_z0":
@@ -129,3 +131,28 @@ def test_fields_and_timing_events(run):
     timing = [e for e in events if e["kind"] == "cfd_timing"]
     assert len(timing) == 1 and timing[0]["detail"]["steps"] == 5
     assert set(timing[0]["detail"]) >= {"cfd_s", "motion_s", "remesh_s", "steady_s", "remeshes"}
+
+
+def test_surface_field_integrates_to_the_published_loads(run, loads):
+    """Reference: the loads message. The surface field is a triangle mesh of the walls
+    (points, triangles ordered along the normal out of the fluid, the solver's pressure
+    per triangle, the body of each triangle); integrating (p - p_inf) times each
+    triangle's area vector over a body's triangles, then adding the z-mirror half
+    (Fx, Fy, -Fz), must give that body's published force at the same step, to
+    round-off: a wrong orientation, a missing body or stale node positions would not."""
+    p_inf = load_scenario(SCENARIO)["flow"]["pressure"]
+    recording = run.run_dir / "run.mcap"
+    surfaces = [rec.message for rec in read_messages(recording, ["field/cfd/surface_pressure"])]
+    assert surfaces
+    for field in surfaces:
+        a = {k: np.asarray(v) for k, v in field["arrays"].items()}
+        corners = a["points_m"][a["triangles"]]
+        area_vectors = 0.5 * np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+        half_loads = (a["triangle_pressure_pa"] - p_inf)[:, None] * area_vectors
+        assert set(a["body_names"]) == set(BODIES)
+        for index, body in enumerate(a["body_names"]):
+            half = half_loads[a["body_index"] == index].sum(axis=0)
+            whole = half + half * [1.0, 1.0, -1.0]
+            published = loads[field["step"]][str(body)][0]
+            np.testing.assert_allclose(whole, published, rtol=0.0, atol=1e-9 * np.linalg.norm(published),
+                                       err_msg=f"{body} step {field['step']}")

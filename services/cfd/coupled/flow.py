@@ -184,17 +184,37 @@ class CoupledFlow:
         return integrate_loads(self.mesh, pressure, self.free_stream.pressure, points)
 
     def surface_pressure(self) -> dict[str, np.ndarray]:
-        """Wall faces: centroids (n, 3) m world and the solver's wall pressure, Pa."""
-        return self._faces(self.mesh.face_kind == WALL, wall_pressure(self.mesh, self.op.face_flux))
+        """The wall faces as a surface (see _faces), pressure from the solver's wall
+        flux; also each triangle's body: body_index into body_names."""
+        m = self.mesh
+        wall = m.face_kind == WALL
+        out = self._faces(wall, wall_pressure(m, self.op.face_flux))
+        names = sorted({p.body for p in m.patches if p.kind == "wall"})
+        body_of_patch = np.array([names.index(p.body) if p.kind == "wall" else -1 for p in m.patches])
+        out["body_index"] = body_of_patch[m.face_patch[wall]].astype(np.int32)
+        out["body_names"] = np.array(names)
+        return out
 
     def slice_z0(self) -> dict[str, np.ndarray]:
-        """The symmetry plane z = 0 (a half domain's symmetry_z faces): the owner cells'
-        pressure at the face centroids."""
+        """The symmetry plane z = 0 (a half domain's symmetry_z faces) as a surface, with
+        the owner cells' pressure."""
         m = self.mesh
         on = (m.face_kind == SYMMETRY) & (np.abs(m.face_normal[:, 2]) > 0.999)
         return self._faces(on, self.op.W[m.face_owner, 4])
 
     def _faces(self, selected: np.ndarray, pressure: np.ndarray) -> dict[str, np.ndarray]:
+        """The selected faces as a triangle surface at the current node positions:
+        points_m (n, 3) world, triangles (m, 3) into them (ordered along the face normal,
+        out of the fluid on walls), pressure_pa (n,) per point (the area-weighted mean of
+        its triangles', for drawing) and triangle_pressure_pa (m,), the values the
+        loads are made of."""
         faces = np.nonzero(selected)[0]
-        return {"points_m": np.ascontiguousarray(self.mesh.face_centroid[faces]),
-                "pressure_pa": np.ascontiguousarray(pressure[faces])}
+        corners = self.moving.ale.face_nodes[faces]
+        used, triangles = np.unique(corners, return_inverse=True)
+        triangles = triangles.reshape(-1, 3).astype(np.int32)
+        weight = np.repeat(self.mesh.face_area[faces], 3)
+        per_point = (np.bincount(triangles.ravel(), weight * np.repeat(pressure[faces], 3), len(used))
+                     / np.bincount(triangles.ravel(), weight, len(used)))
+        return {"points_m": np.ascontiguousarray(self.moving.ale.nodes[used]),
+                "triangles": triangles, "pressure_pa": per_point,
+                "triangle_pressure_pa": np.ascontiguousarray(pressure[faces])}
