@@ -9,8 +9,9 @@ step (t -> t + dt): the mesh follows the poses of state/<body> at t + dt, the fl
   advances (ALE dual time, or quasi-steady), and loads/<body> gives each body with
   wall faces its whole-body force (N) and moment about its current CM (N m), world.
 Also published: field/cfd/surface_pressure and field/cfd/slice_z0 (jettison.Field,
-triangle surfaces: docs/interface.md) every `field_every` steps and at t0; events/cfd: a "remesh" event per remesh
-(detail: when, cells, mass/momentum/energy_error, points_outside, wall_s, count) and,
+triangle surfaces: docs/interface.md) every `field_every` steps and at t0;
+events/cfd: a "remesh" event per remesh (detail: when, cells,
+mass/momentum/energy_error, points_outside, volume_change_m3, wall_s, count) and,
 at the last step, a "cfd_timing" event (detail: cfd_s, motion_s, remesh_s, steady_s,
 steps, subiterations, remeshes).
 """
