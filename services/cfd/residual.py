@@ -152,9 +152,6 @@ class SpatialOperator:
         self.face_lambda = np.zeros(nf)
         self.spectral = np.zeros(m)
         self.freeze_limiter = False
-        # True: keep grad, phi from the last evaluation (lagged reconstruction, see
-        # time/dual.py's gradient_every); the fixed point R(U) = 0 is the same.
-        self.reuse_gradients = False
         self.eps2_cell = venkatakrishnan_eps2(mesh.cell_volume, venkat_k, limiter_length)
         speed = max(free_stream.speed, free_stream.sound_speed)
         self.scale2 = np.array([free_stream.density, speed, speed, speed, free_stream.pressure]) ** 2
@@ -163,13 +160,15 @@ class SpatialOperator:
         """Grid velocity per face (F, 3), m/s world; walls move with their body."""
         self.face_vgn[:] = np.einsum("fx,fx->f", face_velocity_world, self.mesh.face_normal)
 
-    def residual(self, U: np.ndarray, R: np.ndarray) -> None:
-        """Fill R (M, 5) with R(U); also W, face_flux, face_lambda and spectral."""
+    def residual(self, U: np.ndarray, R: np.ndarray, lagged_gradients: bool = False) -> None:
+        """Fill R (M, 5) with R(U); also W, face_flux, face_lambda and spectral.
+        lagged_gradients: keep grad and phi of the last evaluation (time/dual.py's
+        gradient_every); the fixed point R(U) = 0 is the same."""
         m = self.mesh
         conservative_to_primitive(U, self.gamma, self.W)
         boundary_ghosts(self.W, m.face_owner, m.face_normal, m.face_kind, self.face_vgn,
                         m.n_interior, self.winf, self.gamma, self.ghost)
-        if self.order == 2 and not self.reuse_gradients:
+        if self.order == 2 and not lagged_gradients:
             if self.freeze_limiter:
                 self.stencil.gradients(self.W, self.ghost, self.grad)
             else:

@@ -14,6 +14,7 @@ import dataclasses
 import numpy as np
 from numba import njit, prange
 
+from ..mesh.quality import tet_volumes
 from ..preprocess import _TET_FACES, FVMesh
 
 
@@ -55,25 +56,12 @@ def mean_points(nodes, elements):
     return out
 
 
-@njit(cache=True, parallel=True)
-def signed_tet_volumes(nodes, tets):
-    """V = (b - a) . ((c - a) x (d - a)) / 6 per tet (M,), m³ (as mesh/quality.py, allocation-free)."""
-    out = np.empty(tets.shape[0])
-    for t in prange(tets.shape[0]):
-        a, b, c, d = tets[t, 0], tets[t, 1], tets[t, 2], tets[t, 3]
-        u0, u1, u2 = nodes[b, 0] - nodes[a, 0], nodes[b, 1] - nodes[a, 1], nodes[b, 2] - nodes[a, 2]
-        v0, v1, v2 = nodes[c, 0] - nodes[a, 0], nodes[c, 1] - nodes[a, 1], nodes[c, 2] - nodes[a, 2]
-        w0, w1, w2 = nodes[d, 0] - nodes[a, 0], nodes[d, 1] - nodes[a, 1], nodes[d, 2] - nodes[a, 2]
-        out[t] = (u0 * (v1 * w2 - v2 * w1) - u1 * (v0 * w2 - v2 * w0) + u2 * (v0 * w1 - v1 * w0)) / 6.0
-    return out
-
-
 def moved_fv_mesh(mesh: FVMesh, nodes: np.ndarray, face_nodes: np.ndarray) -> FVMesh:
     """A copy of `mesh` whose geometry (volumes, centroids, normals, areas) is at `nodes`."""
     nodes = np.ascontiguousarray(nodes, dtype=np.float64)
     area_vec = face_area_vectors(nodes, face_nodes)
     area = np.sqrt(np.einsum("fx,fx->f", area_vec, area_vec))
     return dataclasses.replace(
-        mesh, nodes=nodes, cell_volume=signed_tet_volumes(nodes, mesh.tets),
+        mesh, nodes=nodes, cell_volume=tet_volumes(nodes, mesh.tets),
         cell_centroid=mean_points(nodes, mesh.tets), face_normal=area_vec / area[:, None],
         face_area=area, face_centroid=mean_points(nodes, face_nodes))

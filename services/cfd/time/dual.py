@@ -79,8 +79,6 @@ class DualTimeStepper:
         """(R*, c): the unsteady residual, and the physical-time diagonal factor c."""
         v_new, v_old, v_older = self._volumes()
         bdf2 = Unm1 is not None
-        if self.Rstar.shape != U.shape:
-            self.Rstar = np.zeros_like(U)
         bdf_residual(R, U, Un, Unm1 if bdf2 else Un, v_new, v_old, v_older, self.settings.dt, bdf2,
                      self.Rstar)
         return self.Rstar, (1.5 if bdf2 else 1.0)
@@ -100,8 +98,7 @@ class DualTimeStepper:
         R = self.inner.R
         norm0, drop, used = None, 0.0, 0
         for used in range(1, s.max_subiterations + 1):  # noqa: B007 (reported after the loop)
-            op.reuse_gradients = (used - 1) % s.gradient_every != 0
-            op.residual(U, R)
+            op.residual(U, R, lagged_gradients=(used - 1) % s.gradient_every != 0)
             Rstar, c = self._unsteady_residual(U, Un, self.previous, R)
             norm = density_residual_norm(Rstar, op.mesh.cell_volume)
             norm0 = norm0 or max(norm, 1e-300)
@@ -111,9 +108,7 @@ class DualTimeStepper:
             diagonal = op.spectral * (1.0 / s.cfl + 0.5 * s.omega) + c * op.mesh.cell_volume / s.dt
             self.inner.implicit_update(U, Rstar, diagonal)
         else:  # no break: U was updated after the last residual; face fluxes of U^{n+1}
-            op.reuse_gradients = True
-            op.residual(U, R)
-        op.reuse_gradients = False
+            op.residual(U, R, lagged_gradients=True)
         self.previous = Un
         self.time += s.dt
         return StepStats(subiterations=used, drop=drop)
