@@ -94,4 +94,11 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # Skip interpreter finalisation: a zenoh (Rust) thread that calls into Python while
+    # the interpreter finalises is ended by pthread_exit, whose forced unwind Rust's
+    # catch_unwind swallows, and glibc aborts ("FATAL: exception not rethrown", exit
+    # 139; seen once in ~10 compose runs). The session is closed by now.
+    os._exit(code)
