@@ -15,7 +15,7 @@ from itertools import permutations
 import numpy as np
 
 from .mesh.raw import Patch, RawMesh
-from .preprocess import _TET_FACES, _face_keys
+from .mesh.topology import OUTWARD_FACES, face_keys
 
 SIDES = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")
 
@@ -73,8 +73,8 @@ def box_mesh(
         grid[interior] += jitter * h * rng.uniform(-1.0, 1.0, (int(interior.sum()), 3))
     nodes = mapping(grid) if mapping is not None else grid
     tets = _kuhn_tets(nx, ny, nz)
-    faces = tets[:, _TET_FACES].reshape(-1, 3)
-    keys = _face_keys(faces, nodes.shape[0])
+    faces = tets[:, OUTWARD_FACES].reshape(-1, 3)
+    keys = face_keys(faces, nodes.shape[0])
     _, index, counts = np.unique(keys, return_index=True, return_counts=True)
     boundary = faces[index[counts == 1]]
     patches = dict(patches or {})
@@ -96,13 +96,13 @@ def carve(raw: RawMesh, remove: np.ndarray, patch: Patch) -> RawMesh:
     the removed region) form the added patch, e.g. a wall around a body-shaped hole.
     """
     tets = raw.tets[~remove]
-    faces = tets[:, _TET_FACES].reshape(-1, 3)
-    keys = _face_keys(faces, raw.nodes.shape[0])
+    faces = tets[:, OUTWARD_FACES].reshape(-1, 3)
+    keys = face_keys(faces, raw.nodes.shape[0])
     _, index, counts = np.unique(keys, return_index=True, return_counts=True)
     boundary = faces[index[counts == 1]]
-    old_keys = _face_keys(raw.boundary_faces, raw.nodes.shape[0])
+    old_keys = face_keys(raw.boundary_faces, raw.nodes.shape[0])
     order = np.argsort(old_keys)
-    new_keys = _face_keys(boundary, raw.nodes.shape[0])
+    new_keys = face_keys(boundary, raw.nodes.shape[0])
     pos = np.minimum(np.searchsorted(old_keys[order], new_keys), len(order) - 1)
     on_old = old_keys[order][pos] == new_keys
     patch_id = np.where(on_old, raw.boundary_patch[order][pos], len(raw.patches)).astype(np.int32)

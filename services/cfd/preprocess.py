@@ -10,7 +10,7 @@ Per cell the four faces are listed in `cell_faces` with `cell_face_sign` = +1 wh
 cell owns the face (its outward normal is +n) and -1 otherwise; `cell_neighbours` holds
 the cell across each face or -1 at the boundary. The solver's cell loops gather over
 these four slots, so no loop scatters to two cells (race-free under prange).
-All of this is vectorised numpy: a sort of face keys, no Python loops over cells.
+All of this is vectorised numpy: a sort of face keys (mesh/topology.py), no Python loops over cells.
 """
 
 from __future__ import annotations
@@ -21,13 +21,11 @@ import numpy as np
 
 from .errors import CfdInputError
 from .mesh.raw import PATCH_KINDS, Patch, RawMesh
+from .mesh.topology import OUTWARD_FACES, face_keys
 
 # Boundary kinds in the face-kind array (interior faces are -1).
 WALL, FARFIELD, SYMMETRY = 0, 1, 2
 KIND_CODES = {"wall": WALL, "farfield": FARFIELD, "symmetry": SYMMETRY}
-
-# The face of a tet opposite each vertex.
-_TET_FACES = np.array([[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]])
 
 
 @dataclass
@@ -63,15 +61,6 @@ class FVMesh:
         return np.nonzero(self.face_patch == patch_index)[0]
 
 
-def _face_keys(tri: np.ndarray, n_nodes: int) -> np.ndarray:
-    """One int64 key per triangle, independent of its node order."""
-    s = np.sort(tri, axis=1).astype(np.int64)
-    if n_nodes < 2**21:
-        return (s[:, 0] << 42) | (s[:, 1] << 21) | s[:, 2]
-    _, inverse = np.unique(s, axis=0, return_inverse=True)
-    return inverse.astype(np.int64).ravel()
-
-
 def _tet_geometry(nodes: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     p = nodes[tets]
     edges = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
@@ -86,7 +75,7 @@ def _tet_geometry(nodes: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.n
 def _match_boundary(raw: RawMesh, keys_single: np.ndarray) -> np.ndarray:
     """Patch index of each single (boundary) tet face, from RawMesh.boundary_faces."""
     raw_faces = np.asarray(raw.boundary_faces).reshape(-1, 3)
-    raw_keys = _face_keys(raw_faces, raw.nodes.shape[0])
+    raw_keys = face_keys(raw_faces, raw.nodes.shape[0])
     order = np.argsort(raw_keys)
     sorted_keys = raw_keys[order]
     if sorted_keys.size == 0:
@@ -118,8 +107,8 @@ def build_fv_mesh(raw: RawMesh, order_along: np.ndarray | None = None) -> FVMesh
     raw_tet = np.argsort(centroid @ direction, kind="stable")
     tets, volume, centroid = tets[raw_tet], volume[raw_tet], centroid[raw_tet]
     n_cells = tets.shape[0]
-    local = tets[:, _TET_FACES].reshape(-1, 3)  # (4M, 3), slot s = 4 c + k
-    keys = _face_keys(local, nodes.shape[0])
+    local = tets[:, OUTWARD_FACES].reshape(-1, 3)  # (4M, 3), slot s = 4 c + k: the face opposite node k
+    keys = face_keys(local, nodes.shape[0])
     order = np.argsort(keys, kind="stable")
     ks = keys[order]
     same = ks[1:] == ks[:-1]

@@ -30,7 +30,11 @@ def orient_tets(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
 
 
 def face_keys(faces: np.ndarray, n_nodes: int) -> np.ndarray:
-    """One int64 per triangle, independent of the order of its nodes."""
+    """One int64 per triangle, independent of the order of its nodes.
+
+    The key of the sorted node triple (a, b, c) is (a n + b) n + c: equal keys are the
+    same triangle, and keys sort as the triples do, so the keys of two face lists
+    (tet faces, boundary triangles) can be matched by a sorted search."""
     if n_nodes >= MAX_NODES_FOR_KEYS:
         raise MeshInputError(f"mesh has {n_nodes} nodes; face keys support < {MAX_NODES_FOR_KEYS}")
     s = np.sort(faces, axis=1).astype(np.int64)

@@ -15,14 +15,15 @@ import numpy as np
 from numba import njit, prange
 
 from ..mesh.quality import tet_volumes
-from ..preprocess import _TET_FACES, FVMesh
+from ..mesh.topology import OUTWARD_FACES
+from ..preprocess import FVMesh
 
 
 def oriented_face_nodes(mesh: FVMesh) -> np.ndarray:
     """(F, 3) node indices per face, ordered along the FVMesh normal."""
     owner = mesh.face_owner
     slot = np.argmax(mesh.cell_faces[owner] == np.arange(mesh.n_faces)[:, None], axis=1)
-    tri = mesh.tets[owner[:, None], _TET_FACES[slot]]
+    tri = mesh.tets[owner[:, None], OUTWARD_FACES[slot]]
     p = mesh.nodes[tri]
     area_vec = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     flip = np.einsum("fx,fx->f", area_vec, mesh.face_normal) < 0.0
