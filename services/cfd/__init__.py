@@ -6,6 +6,7 @@ Where each idea lives (see docs/numerics.md for the equations):
 - gas.py           primitive/conservative conversions, the free stream of [flow]
 - flux/            upwind fluxes by name: hllc.py, roe.py (euler.py: the exact flux)
 - gradients.py     least-squares gradients
+- least_squares.py vertex stencils and the least-squares pieces gradients.py and remesh/ share
 - limiters/        venkatakrishnan.py, barth_jespersen.py
 - boundary.py      slip wall (moving), symmetry, characteristic far field
 - residual.py      R(U): the finite-volume operator (SpatialOperator)

@@ -13,6 +13,8 @@ the mirror ghost at 2 x_f - x_c (wall, symmetry) or the boundary state at x_f (f
 - "vertex" (default): every cell sharing a node with c (about 50 on gmsh's
   tetrahedra), exact for linear fields and well conditioned on any cell.
 The same stencil gives the min/max bounds the limiter keeps the reconstruction in.
+The vertex stencil, the weight and the 3x3 inverse are least_squares.py's, shared with
+the remesh reconstruction.
 """
 
 from __future__ import annotations
@@ -20,37 +22,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .least_squares import adjugate3, lsq_weight, vertex_stencil
 from .preprocess import FARFIELD, FVMesh
-from .remesh.stencil import node_cells
 
 STENCILS = ("vertex", "face")
-
-
-@njit(cache=True)
-def _vertex_stencil(tets, node_offsets, node_cells):
-    """CSR (offsets, cells) of the distinct cells sharing a node with each cell, itself
-    excluded, in one pass (the sum of the node degrees bounds each cell's count)."""
-    m = tets.shape[0]
-    bound = 0
-    for c in range(m):
-        for k in range(4):
-            bound += node_offsets[tets[c, k] + 1] - node_offsets[tets[c, k]]
-    cells = np.empty(bound, np.int64)
-    offsets = np.zeros(m + 1, np.int64)
-    seen = np.full(m, -1, np.int64)
-    n = 0
-    for c in range(m):
-        seen[c] = c
-        for k in range(4):
-            node = tets[c, k]
-            for s in range(node_offsets[node], node_offsets[node + 1]):
-                j = node_cells[s]
-                if seen[j] != c:
-                    seen[j] = c
-                    cells[n] = j
-                    n += 1
-        offsets[c + 1] = n
-    return offsets, cells[:n].copy()
 
 
 def cell_stencil(mesh: FVMesh, stencil: str) -> tuple[np.ndarray, np.ndarray]:
@@ -63,8 +38,7 @@ def cell_stencil(mesh: FVMesh, stencil: str) -> tuple[np.ndarray, np.ndarray]:
         return offsets, nb[nb >= 0].astype(np.int64)
     if stencil != "vertex":
         raise ValueError(f"[cfd] gradient_stencil = {stencil!r}; choose one of {list(STENCILS)}")
-    node_offsets, cells_of_node = node_cells(mesh.tets, mesh.nodes.shape[0])
-    return _vertex_stencil(mesh.tets, node_offsets, cells_of_node)
+    return vertex_stencil(mesh.tets, mesh.nodes.shape[0])
 
 
 def ghost_points(mesh: FVMesh) -> np.ndarray:
@@ -94,8 +68,9 @@ def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_
     """A^{-1} (M, 3, 3) of every cell's stencil (neighbours and own ghosts).
 
     A is symmetric positive definite and O(1) (weights 1/|d|^2), so the adjugate over
-    the determinant is accurate; scalar accumulators keep the parallel loop free of
-    allocations (this runs every coupling step on a moving mesh)."""
+    the determinant is accurate; A is accumulated as its upper triangle, in scalars,
+    so the parallel loop makes no arrays (this runs every coupling step on a moving
+    mesh)."""
     m = xc.shape[0]
     inv = np.empty((m, 3, 3))
     skip = -1 - xg.shape[0]
@@ -107,16 +82,16 @@ def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_
             if j == skip:
                 continue
             d0, d1, d2 = px - xc[c, 0], py - xc[c, 1], pz - xc[c, 2]
-            w = 1.0 / (d0 * d0 + d1 * d1 + d2 * d2)
+            w = lsq_weight(d0, d1, d2)
             a00 += w * d0 * d0
             a01 += w * d0 * d1
             a02 += w * d0 * d2
             a11 += w * d1 * d1
             a12 += w * d1 * d2
             a22 += w * d2 * d2
-        c00, c01, c02 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11
-        c11, c12, c22 = a00 * a22 - a02 * a02, a01 * a02 - a00 * a12, a00 * a11 - a01 * a01
-        r = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02)
+        c00, c01, c02, _, c11, c12, _, _, c22, det = adjugate3(a00, a01, a02, a01, a11, a12,
+                                                                a02, a12, a22)
+        r = 1.0 / det
         inv[c, 0, 0], inv[c, 0, 1], inv[c, 0, 2] = c00 * r, c01 * r, c02 * r
         inv[c, 1, 0], inv[c, 1, 1], inv[c, 1, 2] = c01 * r, c11 * r, c12 * r
         inv[c, 2, 0], inv[c, 2, 1], inv[c, 2, 2] = c02 * r, c12 * r, c22 * r
@@ -143,7 +118,7 @@ def stencil_gradients(W, ghost, xc, xg, offsets, cells, cell_faces, cell_neighbo
             if j == skip:
                 continue
             d0, d1, d2 = px - xc[c, 0], py - xc[c, 1], pz - xc[c, 2]
-            w = 1.0 / (d0 * d0 + d1 * d1 + d2 * d2)
+            w = lsq_weight(d0, d1, d2)
             if j >= 0:
                 v0, v1, v2, v3, v4 = W[j, 0], W[j, 1], W[j, 2], W[j, 3], W[j, 4]
             else:
