@@ -13,6 +13,7 @@ by 6 orders (or as far as it gets within the iteration cap). Last line: one JSON
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import time
@@ -26,7 +27,7 @@ from jettison.services.cfd.gas import free_stream_from_flow
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.residual import SpatialOperator
-from jettison.services.cfd.settings import operator_options, steady_settings
+from jettison.services.cfd.settings import CfdSettings
 from jettison.services.cfd.time.steady import SteadySolver
 
 
@@ -44,13 +45,14 @@ def main() -> None:
     parser.add_argument("--iterations", type=int, default=2500)
     args = parser.parse_args()
     scenario = load_scenario(builtin_scenario_path("standard"))
-    cfd = dict(scenario.get("cfd", {}), iterations=args.iterations, report_every=50)
+    settings = CfdSettings.from_scenario(scenario)
+    steady = dataclasses.replace(settings.steady, iterations=args.iterations, report_every=50)
     raw = generate_mesh(scenario, args.preset)
     tracemalloc.start()
     fs = free_stream_from_flow(scenario["flow"])
     mesh = build_fv_mesh(raw, order_along=fs.velocity_world)
-    op = SpatialOperator(mesh, fs, **operator_options(cfd))
-    solver = SteadySolver(op, steady_settings(cfd))
+    op = SpatialOperator(mesh, fs, settings.operator)
+    solver = SteadySolver(op, steady)
     U = np.tile(fs.conservative(), (mesh.n_cells, 1))
     solver.iterate(U, 2.0)  # compiles (or loads) every kernel, allocates the work arrays
     _, peak = tracemalloc.get_traced_memory()
@@ -63,14 +65,13 @@ def main() -> None:
     t_iter = _timed(lambda: solver.iterate(U, 2.0), 10)
     print(f"residual {t_res * 1e3:.1f} ms, LU-SGS + update {(t_iter - t_res) * 1e3:.1f} ms, "
           f"iteration {t_iter * 1e3:.1f} ms = {t_iter / cells * 1e9:.0f} ns per cell")
-    face = SpatialOperator(mesh, fs, **dict(operator_options(cfd), gradient_stencil="face"))
+    face = SpatialOperator(mesh, fs, dataclasses.replace(settings.operator, gradient_stencil="face"))
     t_face = _timed(lambda: face.residual(U, R), 10)
     print(f"baseline: residual with the face-neighbour stencil {t_face * 1e3:.1f} ms "
           f"(the vertex stencil costs {t_res / t_face:.2f}x)")
     print(f"memory {peak / cells:.0f} bytes per cell (tracemalloc peak, mesh + solver arrays)")
     U = np.tile(fs.conservative(), (mesh.n_cells, 1))
-    solver = SteadySolver(op, steady_settings(cfd))
-    op.freeze_limiter = False
+    solver = SteadySolver(op, steady)
     started = time.perf_counter()
     result = solver.solve(U, progress=print)
     wall = time.perf_counter() - started

@@ -39,7 +39,6 @@ t_end = {args.t_end}
 step_timeout_s = 900.0
 [cfd]
 preset = "{args.preset}"
-[participants.cfd.options]
 coupling = "{args.coupling}"
 {subiterations}field_every = 50
 steady_cache = {str(args.cache).lower()}

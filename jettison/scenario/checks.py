@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .spec import ScenarioError
+from jettison.settings.keys import ScenarioError
 
 Origin = Callable[[str], str]
 

@@ -15,8 +15,8 @@ from typing import Any
 
 from . import checks
 from .schema import scenario_spec
-from .spec import Context, ScenarioError
-from .validate import validate_table
+from jettison.settings.keys import Context, ScenarioError
+from jettison.settings.validate import validate_table
 
 BUILTIN = {"standard": "standard.toml"}
 

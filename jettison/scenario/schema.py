@@ -1,15 +1,16 @@
 """The scenario's spec: every table, key, type and default that a scenario file may hold.
 
-Sections owned by one service ([dynamics], [cfd], ...) are declared by that service
-in a light module (no heavy imports) and collected in SECTIONS below.
+Sections owned by one service ([dynamics], [cfd], [safety]) are declared by that
+service as frozen dataclasses in a light settings module (no heavy imports), whose
+objects the service builds from the loaded table; SECTIONS collects them here.
 """
 
 from __future__ import annotations
 
-from jettison.services.cfd.coupled.scenario_keys import COUPLED_KEYS as CFD_COUPLED_KEYS
-from jettison.services.cfd.scenario_keys import SOLVER_KEYS as CFD_SOLVER_KEYS
-
-from .spec import (
+from jettison.services.cfd import settings as cfd_settings
+from jettison.services.clearance_monitor import settings as safety_settings
+from jettison.services.dynamics import settings as dynamics_settings
+from jettison.settings.keys import (
     Key,
     NamedTables,
     Table,
@@ -132,25 +133,9 @@ THRUSTER = Table({
 })
 
 
-DYNAMICS = Table({
-    "internal_dt": Key("float", 1.0e-4, (positive,), "s, DART's step inside a coupling step"),
-    "event_tolerance": Key("float", 1.0e-6, (positive,), "s, event location accuracy"),
-})
-
-CFD = Table({
-    "preset": Key("str", "coarse", (one_of("draft", "coarse", "medium", "fine"),)),
-    "symmetry": Key("strs", []),
-    "farfield_upstream": Key("float", None, (positive,), "m ahead of the foremost nose"),
-    "farfield_downstream": Key("float", None, (positive,), "m behind the rearmost base"),
-    "farfield_lateral": Key("float", None, (positive,), "m, half-width of the box"),
-    **CFD_SOLVER_KEYS,
-    **CFD_COUPLED_KEYS,
-}, optional=True)
-
-SAFETY = Table({
-    "min_clearance": Key("float", 0.0, (non_negative,),
-                         "m, a clearance below this is unsafe: monitors warn"),
-})
+DYNAMICS = Table(dynamics_settings.KEYS)
+CFD = Table(cfd_settings.KEYS)
+SAFETY = Table(safety_settings.KEYS)
 
 SECTIONS = {"dynamics": DYNAMICS, "cfd": CFD, "safety": SAFETY}
 

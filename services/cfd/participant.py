@@ -27,7 +27,7 @@ from jettison.interface.participant import Inputs, Participant, ParticipantError
 
 from .cache import load_steady, steady_key, store_steady
 from .coupled.flow import CoupledFlow
-from .coupled.settings import coupled_settings
+from .settings import CfdSettings
 
 log = logging.getLogger("jettison.cfd")
 SOURCE = "cfd"
@@ -59,27 +59,27 @@ class CfdParticipant(Participant):
         from .mesh.generate import generate_mesh
 
         scenario = run.scenario
-        cfd = scenario.get("cfd", {})
-        self.settings = coupled_settings(cfd, run.options)
-        self.preset = cfd.get("preset") or "coarse"
+        self.settings = CfdSettings.from_scenario(scenario)
+        self.preset = self.settings.mesh.preset
         self.t_end, self.dt = run.t_end, run.dt
         self.bodies = list(scenario.get("bodies", {}))
         self.poses = initial_poses(scenario)
         self.flow = CoupledFlow(scenario, lambda p, box: generate_mesh(scenario, self.preset, p, box),
                                 self.poses, run.dt, self.settings)
-        self.cache_key = steady_key(self.flow.moving.raw, scenario["flow"], cfd)
+        self.cache_key = steady_key(self.flow.moving.raw, scenario["flow"], scenario["cfd"])
         log.info("cfd: %d cells (%s)", self.flow.mesh.n_cells, self.preset)
 
     def initial_outputs(self, t: float, inputs: Inputs) -> dict:
         flow = self.flow
-        cached = load_steady(self.cache_key, flow.mesh.n_cells) if self.settings.steady_cache else None
+        use_cache = self.settings.coupled.steady_cache
+        cached = load_steady(self.cache_key, flow.mesh.n_cells) if use_cache else None
         if cached is not None:
             flow.U[:] = cached[0]
             flow.refresh()
             record = {**cached[1], "cached": True}
         else:
             record = flow.converge_steady(progress=log.info)
-            if self.settings.steady_cache:
+            if use_cache:
                 store_steady(self.cache_key, flow.U, record)
             record["cached"] = False
         self.steady_record = record
@@ -99,7 +99,7 @@ class CfdParticipant(Participant):
         remeshes = self.flow.advance(poses, dt)
         n = self.flow.timers.steps
         out = self._loads(self.poses)
-        every = self.settings.field_every
+        every = self.settings.coupled.field_every
         if every and n % every == 0:
             out.update(self._fields())
         remeshes += self.flow.finish_step()

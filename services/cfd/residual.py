@@ -15,11 +15,12 @@ import numpy as np
 from numba import njit, prange
 
 from .boundary import ghost_state, wall_pressure
-from .flux import flux_id, riemann_flux
+from .flux.dispatch import flux_id, riemann_flux
 from .gas import FreeStream, conservative_to_primitive
 from .gradients import GradientStencil
-from .limiters import cell_limiter, limiter_id, venkatakrishnan_eps2
+from .limiters.cell import cell_limiter, limiter_id, venkatakrishnan_eps2
 from .preprocess import FARFIELD, WALL, FVMesh
+from .settings import OperatorSettings
 
 
 @njit(cache=True, parallel=True)
@@ -119,29 +120,29 @@ def gather_residual(face_flux, face_lambda, face_area, cell_faces, cell_face_sig
 
 
 class SpatialOperator:
-    """R(U) on an FVMesh for a free stream and [cfd] settings (flux, limiter, order).
+    """R(U) on an FVMesh for a free stream and the [cfd] operator settings.
 
     Holds the geometry arrays the kernels need and the work arrays they fill:
     W (primitive), grad, phi (limiter), ghost (boundary), face_flux, face_lambda and,
-    after each call, `spectral` (sum of lambda A per cell).
+    after each call, `spectral` (sum of lambda A per cell). How an evaluation
+    reconstructs (order, frozen limiter, lagged gradients) is an argument of each
+    call, so that no caller can leave the operator in another caller's mode.
     """
 
-    def __init__(self, mesh: FVMesh, free_stream: FreeStream, flux: str = "hllc",
-                 limiter: str = "venkatakrishnan", order: int = 2, venkat_k: float = 0.05,
-                 limiter_length: float = 1.0, gradient_stencil: str = "vertex"):
-        if order not in (1, 2):
-            raise ValueError(f"[cfd] order must be 1 or 2, got {order!r}")
-        self.mesh = mesh
+    def __init__(self, mesh: FVMesh, free_stream: FreeStream,
+                 settings: OperatorSettings = OperatorSettings()):
+        self.settings = settings
         self.free_stream = free_stream
         self.gamma = free_stream.gamma
         self.winf = free_stream.primitive()
-        self.flux_id = flux_id(flux)
-        self.limiter_id = limiter_id(limiter)
-        self.order = order
-        self.stencil = GradientStencil(mesh, gradient_stencil)
+        self.flux_id = flux_id(settings.flux)
+        self.limiter_id = limiter_id(settings.limiter)
+        self.order = settings.order
+        self.stencil = GradientStencil(mesh, settings.gradient_stencil)
+        self._on_mesh(mesh)
         m, nf = mesh.n_cells, mesh.n_faces
         nb = nf - mesh.n_interior
-        self.face_vgn = np.zeros(nf)  # normal grid speed per face, m/s (ALE later; walls move)
+        self.face_vgn = np.zeros(nf)  # normal grid speed per face, m/s (walls move with their body)
         self.W = np.zeros((m, 5))
         self.grad = np.zeros((m, 5, 3))
         self.phi = np.ones((m, 5))
@@ -151,31 +152,48 @@ class SpatialOperator:
         self.face_flux = np.zeros((nf, 5))
         self.face_lambda = np.zeros(nf)
         self.spectral = np.zeros(m)
-        self.freeze_limiter = False
-        self.eps2_cell = venkatakrishnan_eps2(mesh.cell_volume, venkat_k, limiter_length)
         speed = max(free_stream.speed, free_stream.sound_speed)
         self.scale2 = np.array([free_stream.density, speed, speed, speed, free_stream.pressure]) ** 2
+
+    def _on_mesh(self, mesh: FVMesh) -> None:
+        self.mesh = mesh
+        s = self.settings
+        self.eps2_cell = venkatakrishnan_eps2(mesh.cell_volume, s.venkat_k, s.limiter_length)
+
+    def move_to(self, mesh: FVMesh, face_vgn: np.ndarray) -> None:
+        """Put the operator on `mesh` (same cells and faces, moved nodes) with the normal
+        grid speed of each face (m/s): the geometry-derived arrays (least-squares
+        weights, Venkatakrishnan eps² per cell) are recomputed."""
+        self._on_mesh(mesh)
+        self.stencil.update_geometry(mesh)
+        self.face_vgn[:] = face_vgn
 
     def set_face_velocity(self, face_velocity_world: np.ndarray) -> None:
         """Grid velocity per face (F, 3), m/s world; walls move with their body."""
         self.face_vgn[:] = np.einsum("fx,fx->f", face_velocity_world, self.mesh.face_normal)
 
-    def residual(self, U: np.ndarray, R: np.ndarray, lagged_gradients: bool = False) -> None:
+    def residual(self, U: np.ndarray, R: np.ndarray, *, order: int | None = None,
+                 freeze_limiter: bool = False, lagged_gradients: bool = False) -> None:
         """Fill R (M, 5) with R(U); also W, face_flux, face_lambda and spectral.
-        lagged_gradients: keep grad and phi of the last evaluation (time/dual.py's
+
+        order: 1 or 2 for this evaluation (None: the configured order; the steady
+        solve's start-up runs at 1). freeze_limiter: new gradients, the limiter phi of
+        the last evaluation that computed it (time/steady.py, once the limiter is done).
+        lagged_gradients: grad and phi of the last evaluation (time/dual.py's
         gradient_every); the fixed point R(U) = 0 is the same."""
         m = self.mesh
+        order = self.order if order is None else order
         conservative_to_primitive(U, self.gamma, self.W)
         boundary_ghosts(self.W, m.face_owner, m.face_normal, m.face_kind, self.face_vgn,
                         m.n_interior, self.winf, self.gamma, self.ghost)
-        if self.order == 2 and not lagged_gradients:
-            if self.freeze_limiter:
+        if order == 2 and not lagged_gradients:
+            if freeze_limiter:
                 self.stencil.gradients(self.W, self.ghost, self.grad)
             else:
                 self.stencil.gradients(self.W, self.ghost, self.grad, self.lo, self.hi)
                 cell_limiter(self.limiter_id, self.W, self.lo, self.hi, self.grad, m.cell_faces,
                              m.cell_centroid, m.face_centroid, self.eps2_cell, self.scale2, self.phi)
-        face_fluxes(self.flux_id, self.order, self.W, self.grad, self.phi, self.ghost,
+        face_fluxes(self.flux_id, order, self.W, self.grad, self.phi, self.ghost,
                     m.cell_centroid, m.face_owner, m.face_neighbour, m.face_normal, m.face_area,
                     m.face_centroid, m.face_kind, self.face_vgn, m.n_interior, self.winf,
                     self.gamma, self.face_flux, self.face_lambda)

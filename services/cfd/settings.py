@@ -1,81 +1,135 @@
-"""Solver settings from the scenario's [cfd] table, with the defaults at the point of use.
+"""The [cfd] table: every key the CFD reads, declared once (type, unit, default, names, doc).
 
-Keys (all optional; see docs/numerics.md):
-  flux        "hllc" | "roe"                                   default "hllc"
-  limiter     "venkatakrishnan" | "barth_jespersen" | "none"    default "venkatakrishnan"
-  order       1 | 2                                            default 2
-  venkat_k    Venkatakrishnan K, eps^2 = (K h / limiter_length)^3 scale^2   default 0.05
-  limiter_length  m                                            default 1.0
-  gradient_stencil  "vertex" | "face" (least-squares neighbours) default "vertex"
-  scheme      "lusgs" | "explicit"                             default "lusgs"
-  cfl, cfl_start, cfl_growth   pseudo-time CFL ramp            default 20, 2, 1.1
-  iterations  steady iterations at most                        default 1000
-  residual_drop  orders of magnitude to stop at                default 6
-  lusgs_omega    LU-SGS spectral-radius factor (>= 1)          default 1.0
-  freeze_limiter_drop  orders after which the limiter is frozen default 3
-  freeze_limiter_stall  also freeze after N iterations gaining < 0.1 order   default 0 (off)
-  freeze_limiter_stall_drop  ... but only past this drop        default 1.5
-  first_order_iterations  first-order start-up iterations     default 0
-  max_change     largest relative change of rho, p per update  default 0.5
-  report_every   residual lines every N iterations            default 10
+The table is five groups side by side; each group is the frozen settings object of
+the code that uses it, and the scenario loader validates [cfd] against their fields:
+  MeshSettings      mesh/: preset, symmetry planes, the far-field box
+  OperatorSettings  residual.py: flux, limiter, order, gradients (the discrete R(U))
+  SteadySettings    time/steady.py: the pseudo-time solve of the t0 flow
+  DualTimeSettings  time/dual.py: the sub-iterations of each physical step
+  CoupledSettings   coupled/ and participant.py: how the flow follows the bodies
+`CfdSettings.from_scenario(scenario)` gives all five from a loaded scenario.
+Allowed names come from the registries of the variants (flux/, limiters/, ...).
+Light: imports no numerics, so that the scenario loader may import it.
+
+Why 5 dual-time sub-iterations with the gradients of the step's start: on the standard
+case (draft mesh, steps 0-300 against 40 sub-iterations) the booster side force errs
+by 2.2 % on average (10 sub-iterations with fresh gradients: 0.5 %, 3: 4.1 %), at 40 %
+of the cost of 10; over the whole 1.1 s (draft, 4 sub-iterations) the end figures moved
+by 0.2-1.3 % against 10 sub-iterations, while the draft and coarse meshes differ by
+23 % in the booster's lateral velocity gain. A larger pseudo-time CFL leaves the fixed
+point alone and converges a little faster (the physical-time term keeps the diagonal
+dominant).
 """
 
 from __future__ import annotations
 
-from .errors import CfdInputError
-from .gradients import STENCILS
-from .time.steady import SteadySettings
+from dataclasses import dataclass
+
+from jettison.settings import from_table, section_keys, setting
+from jettison.settings.keys import at_least, non_negative, positive
+
+from .flux import FLUXES
+from .gradients import STENCILS  # TODO(rooms): light registry
+from .limiters import LIMITERS
+from .mesh.farfield import SYMMETRY_AXES
+from .mesh.presets import PRESETS
+from .time.predictors import PREDICTORS
+
+# The ways the flow follows the bodies in one coupling step (coupled/flow.py, advance).
+COUPLINGS = ("dual_time", "quasi_steady")
 
 
-def _number(table: dict, key: str, default: float, minimum: float | None = None,
-            integer: bool = False) -> float:
-    value = table.get(key)
-    value = default if value is None else value
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CfdInputError(f"[cfd] {key} must be a number, got {value!r}")
-    if integer and int(value) != value:
-        raise CfdInputError(f"[cfd] {key} must be an integer, got {value!r}")
-    if minimum is not None and value < minimum:
-        raise CfdInputError(f"[cfd] {key} must be >= {minimum}, got {value!r}")
-    return int(value) if integer else float(value)
+def _distinct_planes(planes) -> str | None:
+    unknown = [p for p in planes if p not in SYMMETRY_AXES]
+    if unknown:
+        return f"{unknown[0]!r} is not one of {', '.join(sorted(SYMMETRY_AXES))}"
+    return "names a plane twice" if len(set(planes)) != len(planes) else None
 
 
-def _choice(table: dict, key: str, default: str, choices: tuple[str, ...]) -> str:
-    value = table.get(key)
-    value = default if value is None else value
-    if value not in choices:
-        raise CfdInputError(f"[cfd] {key} = {value!r} is unknown; choose one of {list(choices)}")
-    return value
+@dataclass(frozen=True)
+class MeshSettings:
+    preset: str = setting("coarse", choices=tuple(PRESETS), doc="mesh sizes (mesh/presets.py)")
+    symmetry: tuple[str, ...] = setting(
+        (), _distinct_planes, doc="symmetry planes of a reduced domain, e.g. [\"z\"]")
+    farfield_upstream: float | None = setting(
+        None, positive, unit="m", doc="far field ahead of the foremost nose (none: from L and M)")
+    farfield_downstream: float | None = setting(
+        None, positive, unit="m", doc="far field behind the rearmost base (none: from L and M)")
+    farfield_lateral: float | None = setting(
+        None, positive, unit="m", doc="half-width of the box (none: the Mach cone's, with margin)")
 
 
-def operator_options(cfd: dict) -> dict:
-    """Keyword arguments of SpatialOperator from [cfd]."""
-    if cfd.get("order") not in (None, 1, 2):
-        raise CfdInputError(f"[cfd] order must be 1 or 2, got {cfd['order']!r}")
-    return {
-        "flux": _choice(cfd, "flux", "hllc", ("hllc", "roe")),
-        "limiter": _choice(cfd, "limiter", "venkatakrishnan", ("venkatakrishnan", "barth_jespersen", "none")),
-        "order": _number(cfd, "order", 2, 1, integer=True),
-        "venkat_k": _number(cfd, "venkat_k", 0.05, 0.0),
-        "limiter_length": _number(cfd, "limiter_length", 1.0, 1e-12),
-        "gradient_stencil": _choice(cfd, "gradient_stencil", "vertex", STENCILS),
-    }
+@dataclass(frozen=True)
+class OperatorSettings:
+    flux: str = setting("hllc", choices=tuple(FLUXES), doc="upwind flux (flux/<name>.py)")
+    limiter: str = setting("venkatakrishnan", choices=tuple(LIMITERS),
+                           doc="slope limiter (limiters/<name>.py)")
+    order: int = setting(2, choices=(1, 2), doc="spatial order: 1 (cell values) or 2 (limited linear)")
+    venkat_k: float = setting(0.05, non_negative, doc="Venkatakrishnan K: eps² = (K h / L_ref)³ scale²")
+    limiter_length: float = setting(1.0, positive, unit="m", doc="L_ref of Venkatakrishnan's eps")
+    gradient_stencil: str = setting("vertex", choices=STENCILS,
+                                    doc="least-squares neighbours (face: for comparison only)")
 
 
-def steady_settings(cfd: dict) -> SteadySettings:
-    """SteadySettings from [cfd]."""
-    return SteadySettings(
-        scheme=_choice(cfd, "scheme", "lusgs", ("lusgs", "explicit")),
-        cfl=_number(cfd, "cfl", 20.0, 1e-6),
-        cfl_start=_number(cfd, "cfl_start", 2.0, 1e-6),
-        cfl_growth=_number(cfd, "cfl_growth", 1.1, 1.0),
-        max_iterations=_number(cfd, "iterations", 1000, 0, integer=True),
-        residual_drop=_number(cfd, "residual_drop", 6.0, 0.0),
-        omega=_number(cfd, "lusgs_omega", 1.0, 1.0),
-        freeze_limiter_drop=_number(cfd, "freeze_limiter_drop", 3.0, 0.0),
-        freeze_limiter_stall=_number(cfd, "freeze_limiter_stall", 0, 0, integer=True),
-        freeze_limiter_stall_drop=_number(cfd, "freeze_limiter_stall_drop", 1.5, 0.0),
-        first_order_iterations=_number(cfd, "first_order_iterations", 0, 0, integer=True),
-        max_change=_number(cfd, "max_change", 0.5, 1e-6),
-        report_every=_number(cfd, "report_every", 10, 1, integer=True),
-    )
+@dataclass(frozen=True)
+class SteadySettings:
+    scheme: str = setting("lusgs", choices=("lusgs", "explicit"),
+                          doc="pseudo-time scheme: implicit LU-SGS or SSP-RK3 (time/explicit.py)")
+    cfl: float = setting(20.0, positive, doc="pseudo-time CFL after the ramp")
+    cfl_start: float = setting(2.0, positive, doc="first pseudo-time CFL")
+    cfl_growth: float = setting(1.1, at_least(1.0), doc="CFL factor per iteration")
+    iterations: int = setting(1000, non_negative, doc="steady iterations at most")
+    residual_drop: float = setting(6.0, non_negative, unit="orders", doc="density residual drop to stop at")
+    lusgs_omega: float = setting(1.0, at_least(1.0), doc="LU-SGS spectral radius factor ω")
+    max_change: float = setting(0.5, positive, doc="largest relative change of ρ and p per update")
+    freeze_limiter_drop: float = setting(3.0, non_negative, unit="orders",
+                                         doc="drop after which the limiter is frozen")
+    freeze_limiter_stall: int = setting(
+        0, non_negative, doc="also freeze after N iterations gaining < 0.1 order (0: never)")
+    freeze_limiter_stall_drop: float = setting(1.5, non_negative, unit="orders",
+                                               doc="... but only past this drop")
+    first_order_iterations: int = setting(0, non_negative, doc="start-up iterations at first order")
+    report_every: int = setting(10, at_least(1), doc="a residual line every N iterations")
+
+
+@dataclass(frozen=True)
+class DualTimeSettings:
+    dual_cfl: float = setting(1000.0, positive, doc="pseudo-time CFL of the sub-iterations")
+    dual_subiterations: int = setting(5, at_least(1), doc="sub-iterations per physical step at most")
+    dual_drop: float = setting(2.0, non_negative, unit="orders",
+                               doc="residual drop that ends a step's sub-iterations")
+    dual_gradient_every: int = setting(
+        5, at_least(1), doc="sub-iterations per recomputation of gradients and limiter")
+    dual_predictor: str = setting("previous", choices=tuple(PREDICTORS),
+                                  doc="start of the sub-iterations (time/predictors.py)")
+
+
+@dataclass(frozen=True)
+class CoupledSettings:
+    coupling: str = setting("dual_time", choices=COUPLINGS,
+                            doc="flow per coupling step: ALE dual time or quasi-steady iterations")
+    quasi_steady_iterations: int = setting(5, at_least(1), doc="iterations per step (quasi_steady)")
+    field_every: int = setting(50, non_negative, doc="field/cfd/* every N steps (0: t0 only)")
+    steady_cache: bool = setting(True, doc="reuse a converged t0 flow (cache.py)")
+
+
+GROUPS = (MeshSettings, OperatorSettings, SteadySettings, DualTimeSettings, CoupledSettings)
+KEYS = section_keys(*GROUPS)  # the [cfd] table's declarations, for jettison/scenario/schema.py
+
+
+@dataclass(frozen=True)
+class CfdSettings:
+    mesh: MeshSettings
+    operator: OperatorSettings
+    steady: SteadySettings
+    dual: DualTimeSettings
+    coupled: CoupledSettings
+
+    @classmethod
+    def from_table(cls, cfd: dict) -> CfdSettings:
+        """From the [cfd] table of a loaded scenario (validated, defaults filled in)."""
+        return cls(*(from_table(group, cfd) for group in GROUPS))
+
+    @classmethod
+    def from_scenario(cls, scenario: dict) -> CfdSettings:
+        return cls.from_table(scenario["cfd"])

@@ -15,9 +15,10 @@ import numpy as np
 
 from .gas import free_stream_from_flow
 from .loads import integrate_loads, wall_pressure
+from .mesh.presets import PRESETS
 from .preprocess import build_fv_mesh
 from .residual import SpatialOperator
-from .settings import operator_options, steady_settings
+from .settings import CfdSettings
 from .time.steady import SteadySolver
 
 
@@ -30,13 +31,13 @@ def body_moment_points(scenario: dict, mesh) -> dict[str, np.ndarray]:
 
 def solve_steady_on_mesh(scenario: dict, raw_mesh, progress=print) -> dict:
     """Converge the steady flow on a given RawMesh; the run_steady result without mesh_s."""
-    cfd = scenario.get("cfd", {})
+    settings = CfdSettings.from_scenario(scenario)
     started = time.perf_counter()
     free_stream = free_stream_from_flow(scenario["flow"])
     mesh = build_fv_mesh(raw_mesh, order_along=free_stream.velocity_world)
-    op = SpatialOperator(mesh, free_stream, **operator_options(cfd))
+    op = SpatialOperator(mesh, free_stream, settings.operator)
     U = np.tile(free_stream.conservative(), (mesh.n_cells, 1))
-    result = SteadySolver(op, steady_settings(cfd)).solve(U, progress=progress)
+    result = SteadySolver(op, settings.steady).solve(U, progress=progress)
     pressure = wall_pressure(mesh, op.face_flux)
     loads = integrate_loads(mesh, pressure, free_stream.pressure, body_moment_points(scenario, mesh))
     return {"cells": mesh.n_cells, "iterations": result.iterations,
@@ -64,7 +65,7 @@ def add_cli(subparsers) -> None:
     sub = cfd.add_subparsers(dest="cfd_command", required=True)
     steady = sub.add_parser("steady", help="steady flow at the t = 0 poses; last line: JSON")
     steady.add_argument("scenario", help="scenario TOML")
-    steady.add_argument("--preset", default=None, choices=("draft", "coarse", "medium", "fine"),
+    steady.add_argument("--preset", default=None, choices=tuple(PRESETS),
                         help="mesh preset (default: the scenario's [cfd] preset or coarse)")
     steady.set_defaults(func=_cmd_steady)
 
@@ -73,7 +74,7 @@ def _cmd_steady(args) -> int:
     from jettison.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    preset = args.preset or scenario.get("cfd", {}).get("preset", "coarse")
+    preset = args.preset or scenario["cfd"]["preset"]
     result = run_steady(scenario, preset, progress=lambda line: print(line, flush=True))
     print(json.dumps(result))
     return 0

@@ -27,11 +27,10 @@ from ..motion.moving_mesh import MovingMesh, Poses
 from ..motion.watch import Decision, WatchSettings
 from ..preprocess import SYMMETRY, WALL
 from ..residual import SpatialOperator
-from ..settings import operator_options, steady_settings
-from ..time.ale_dual import AleDualTimeStepper, update_geometry
-from ..time.dual import DualTimeSettings
+from ..settings import CfdSettings
+from ..time.ale_dual import AleDualTimeStepper
+from ..time.implicit import ImplicitUpdate
 from ..time.steady import SteadySolver
-from .settings import CoupledSettings
 
 
 @dataclass
@@ -54,15 +53,13 @@ class Timers:
 class CoupledFlow:
     """One run's flow. mesher(poses, enclose) -> RawMesh (motion/moving_mesh.py);
     poses: body -> (CM world m, quaternion (w, x, y, z) scalar first) at t0; dt: the
-    coupling step, s; watch: when to remesh (motion/watch.py; default its defaults)."""
+    coupling step, s; settings: the [cfd] table's (settings.py); watch: when to remesh
+    (motion/watch.py; default its defaults)."""
 
     def __init__(self, scenario: dict, mesher: Callable, poses: Poses, dt: float,
-                 settings: CoupledSettings, watch: WatchSettings | None = None):
-        cfd = scenario.get("cfd", {})
+                 settings: CfdSettings, watch: WatchSettings | None = None):
         self.scenario, self.settings, self.dt = scenario, settings, dt
         self.free_stream = free_stream_from_flow(scenario["flow"])
-        self.operator_options = operator_options(cfd)
-        self.steady = steady_settings(cfd)
         self.timers = Timers()
         started = time.perf_counter()
         self.moving = MovingMesh(mesher, poses, watch=watch)
@@ -76,29 +73,24 @@ class CoupledFlow:
 
     def _restart(self) -> None:
         """A solver on moving.mesh as (re)generated: no time history."""
-        self.op = SpatialOperator(self.moving.mesh, self.free_stream, **self.operator_options)
         s = self.settings
-        self.stepper = AleDualTimeStepper(
-            self.op, DualTimeSettings(dt=self.dt, subiteration_drop=s.dual_drop,
-                                      max_subiterations=s.dual_subiterations, cfl=s.dual_cfl,
-                                      gradient_every=s.dual_gradient_every,
-                                      omega=self.steady.omega),
-            self.U, self.operator_options["venkat_k"], self.operator_options["limiter_length"],
-            predictor=s.dual_predictor)
+        self.op = SpatialOperator(self.moving.mesh, self.free_stream, s.operator)
+        self.stepper = AleDualTimeStepper(self.op, s.dual, self.dt, self.U, s.steady)
+        self.quasi_steady_update = ImplicitUpdate(self.op, s.steady.lusgs_omega, s.steady.max_change)
+        self.R = np.zeros_like(self.U)
 
     # -- t0
     def converge_steady(self, progress=None) -> dict:
         """Steady flow on the t0 mesh from the free stream (or from U as set)."""
         started = time.perf_counter()
-        result = SteadySolver(self.op, self.steady).solve(self.U, progress=progress)
-        self.op.freeze_limiter = False
-        self.op.residual(self.U, self.stepper.inner.R)  # face fluxes of the converged U
+        result = SteadySolver(self.op, self.settings.steady).solve(self.U, progress=progress)
+        self.refresh()  # face fluxes of the converged U, limiter fresh
         self.timers.steady_s += time.perf_counter() - started
         return {"iterations": result.iterations, "residual_drop": round(result.residual_drop, 3)}
 
     def refresh(self) -> None:
         """Face fluxes (hence wall pressure) of the current U, e.g. after loading a cache."""
-        self.op.residual(self.U, self.stepper.inner.R)
+        self.op.residual(self.U, self.R)
 
     # -- one coupling step
     def advance(self, poses_next: Poses, dt: float) -> list[dict]:
@@ -119,7 +111,7 @@ class CoupledFlow:
                 raise CfdInputError("the mesh regenerated at t^n cannot take one step of motion: "
                                     "the coupling step is too long for the bodies' speed")
         started = time.perf_counter()
-        if self.settings.coupling == "dual_time":
+        if self.settings.coupled.coupling == "dual_time":
             stats = self.stepper.step(self.U, step.ale)
             self.timers.subiterations += stats.subiterations
         else:
@@ -144,16 +136,15 @@ class CoupledFlow:
         solves it exactly, and where the mesh moves rigidly with a body (no volume change)
         it is the steady Euler equation in that body's frame: quasi-steady loads for the
         body's current velocity."""
-        update_geometry(self.op, ale.mesh, self.operator_options["venkat_k"],
-                        self.operator_options["limiter_length"])
-        self.op.face_vgn[:] = ale.face_vgn
+        self.op.move_to(ale.mesh, ale.face_vgn)
         rate = ((ale.volume_new - ale.volume_old) / self.dt)[:, None]
-        inner, cfl = self.stepper.inner, self.steady.cfl
-        for _ in range(self.settings.quasi_steady_iterations):
-            self.op.residual(self.U, inner.R)
-            inner.R += self.U * rate
-            inner.implicit_update(self.U, inner.R, self.op.spectral * (1.0 / cfl + 0.5 * self.steady.omega))
-        self.op.residual(self.U, inner.R)
+        steady, R = self.settings.steady, self.R
+        diagonal_factor = 1.0 / steady.cfl + 0.5 * steady.lusgs_omega
+        for _ in range(self.settings.coupled.quasi_steady_iterations):
+            self.op.residual(self.U, R)
+            R += self.U * rate
+            self.quasi_steady_update(self.U, R, self.op.spectral * diagonal_factor)
+        self.op.residual(self.U, R)
 
     def _remesh(self, when: str, watch) -> dict:
         started = time.perf_counter()

@@ -13,8 +13,10 @@ Mirror states (a slip wall) give S* = 0 exactly: no mass through the wall.
 
 from numba import njit
 
+from . import FLUXES
+
 NAME = "hllc"
-ID = 0
+ID = FLUXES[NAME]
 
 
 @njit(cache=True, inline="always")

@@ -8,8 +8,10 @@ which keeps expansion shocks out of sonic rarefactions.
 
 from numba import njit
 
+from . import FLUXES
+
 NAME = "roe"
-ID = 1
+ID = FLUXES[NAME]
 ENTROPY_FIX = 0.1
 
 

@@ -1,57 +1,9 @@
 """Slope limiters, chosen by name: `limiter = "venkatakrishnan"` means limiters/venkatakrishnan.py.
 
-`cell_limiter` computes, per cell and primitive variable, the minimum over the cell's
-four faces of the named limiter, against the min/max of the gradient stencil; "none"
-leaves the gradients unlimited (phi = 1).
+LIMITERS is the registry: name -> the integer id that kernels take ("none": phi = 1);
+cell.py holds the kernel that applies the named limiter per cell. This module
+imports nothing, so that the scenario loader can offer the names.
 """
 
-import numpy as np
-from numba import njit, prange
-
-from ..errors import CfdInputError
-from . import barth_jespersen as _bj
-from . import venkatakrishnan as _vk
-
 NONE_ID = -1
-LIMITERS = {_vk.NAME: _vk.ID, _bj.NAME: _bj.ID, "none": NONE_ID}
-
-
-def limiter_id(name: str) -> int:
-    if name not in LIMITERS:
-        raise CfdInputError(f"[cfd] limiter = {name!r} is unknown; choose one of {sorted(LIMITERS)}")
-    return LIMITERS[name]
-
-
-@njit(cache=True, inline="always")
-def _face_limiter(lid, d1, d2, eps2):
-    if lid == _bj.ID:
-        return _bj.barth_jespersen(d1, d2, eps2)
-    return _vk.venkatakrishnan(d1, d2, eps2)
-
-
-@njit(cache=True, parallel=True)
-def cell_limiter(lid, W, lo, hi, grad, cell_faces, cell_centroid, face_centroid, eps2_cell, scale2, phi):
-    """phi[c, v] = min over c's faces of limiter(D1, D2), D1 from the stencil bounds lo, hi
-    (1 where D2 = 0); eps2 = eps2_cell[c] scale2[v]."""
-    nv = W.shape[1]
-    for c in prange(W.shape[0]):
-        for v in range(nv):
-            lim = 1.0
-            if lid != NONE_ID:
-                wc = W[c, v]
-                eps2 = eps2_cell[c] * scale2[v]
-                for k in range(4):
-                    f = cell_faces[c, k]
-                    d2 = (grad[c, v, 0] * (face_centroid[f, 0] - cell_centroid[c, 0])
-                          + grad[c, v, 1] * (face_centroid[f, 1] - cell_centroid[c, 1])
-                          + grad[c, v, 2] * (face_centroid[f, 2] - cell_centroid[c, 2]))
-                    if d2 > 0.0:
-                        lim = min(lim, _face_limiter(lid, hi[c, v] - wc, d2, eps2))
-                    elif d2 < 0.0:
-                        lim = min(lim, _face_limiter(lid, lo[c, v] - wc, d2, eps2))
-            phi[c, v] = lim
-
-
-def venkatakrishnan_eps2(cell_volume: np.ndarray, k: float, length_ref: float) -> np.ndarray:
-    """(K h / L_ref)^3 per cell, h = V^(1/3); times scale^2 per variable in the kernel."""
-    return (k * np.cbrt(cell_volume) / length_ref) ** 3
+LIMITERS = {"venkatakrishnan": 0, "barth_jespersen": 1, "none": NONE_ID}

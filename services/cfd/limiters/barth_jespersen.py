@@ -7,8 +7,10 @@ monotone, but non-smooth, which can stall steady convergence).
 
 from numba import njit
 
+from . import LIMITERS
+
 NAME = "barth_jespersen"
-ID = 1
+ID = LIMITERS[NAME]
 
 
 @njit(cache=True, inline="always")

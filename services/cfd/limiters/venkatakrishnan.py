@@ -8,8 +8,10 @@ size): a smooth min(1, D1/D2) that leaves small smooth oscillations unlimited.
 
 from numba import njit
 
+from . import LIMITERS
+
 NAME = "venkatakrishnan"
-ID = 0
+ID = LIMITERS[NAME]
 
 
 @njit(cache=True, inline="always")

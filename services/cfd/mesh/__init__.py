@@ -3,7 +3,8 @@
 Entry point: `generate.generate_mesh(scenario, preset, poses) -> raw.RawMesh`.
 Modules, one job each:
 - raw.py          the contract with the solver (RawMesh, Patch)
-- generate.py     orchestration and the PRESETS table of mesh sizes
+- generate.py     orchestration
+- presets.py      the PRESETS table of mesh sizes, by name (light)
 - bodies.py       scenario bodies placed at poses (quaternions w, x, y, z)
 - farfield.py     the far-field box and its [cfd] keys
 - symmetry.py     symmetry planes: kept bodies, mirror pairs, refusals

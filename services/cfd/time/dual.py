@@ -5,10 +5,11 @@ Each physical step solves the unsteady residual to a stated drop:
   R* = V (U - U^n)/dt + R(U)),
 by pseudo-time LU-SGS iterations whose diagonal adds the physical-time term:
   D_i = S_i (1/CFL + omega/2) + c V_i / dt,  c = 3/2 (BDF2) or 1 (BDF1).
-Sub-iterations stop when RMS(R*_rho / V) has dropped by `subiteration_drop` orders
-below its value at the first sub-iteration, or after `max_subiterations`.
+Sub-iterations stop when RMS(R*_rho / V) has dropped by `dual_drop` orders
+below its value at the first sub-iteration, or after `dual_subiterations`
+(`dual_drop`, `dual_subiterations`, `dual_cfl`: [cfd] keys, settings.py).
 
-`gradient_every = k` recomputes the reconstruction gradients and the limiter only on
+`dual_gradient_every = k` recomputes the reconstruction gradients and the limiter only on
 sub-iterations 1, 1 + k, 1 + 2k, ...; the others reuse them. The vertex-stencil
 gradients are about 60 % of a residual evaluation, and the sub-iterations converge to
 the same U^{n+1} (at a fixed point the lagged gradients are the current ones); the
@@ -26,17 +27,9 @@ import numpy as np
 from numba import njit, prange
 
 from ..residual import SpatialOperator
-from .steady import SteadySettings, SteadySolver, density_residual_norm
-
-
-@dataclass
-class DualTimeSettings:
-    dt: float  # physical time step, s
-    subiteration_drop: float = 3.0  # orders of magnitude per physical step
-    max_subiterations: int = 50
-    cfl: float = 50.0  # pseudo-time CFL
-    omega: float = 1.0
-    gradient_every: int = 1  # sub-iterations per recomputation of gradients and limiter
+from ..settings import DualTimeSettings, SteadySettings
+from .implicit import ImplicitUpdate
+from .steady import density_residual_norm
 
 
 @njit(cache=True, parallel=True)
@@ -60,14 +53,17 @@ class StepStats:
 
 
 class DualTimeStepper:
-    """Advances U by BDF2 steps of `dt`; remembers U^n and U^{n-1}."""
+    """Advances U by BDF2 steps of `dt` (s); remembers U^n and U^{n-1}. The LU-SGS
+    update takes omega and max_change from the steady settings, as the t0 solve does."""
 
-    def __init__(self, op: SpatialOperator, settings: DualTimeSettings, U: np.ndarray):
+    def __init__(self, op: SpatialOperator, settings: DualTimeSettings, dt: float, U: np.ndarray,
+                 steady: SteadySettings = SteadySettings()):
         self.op = op
-        self.settings = settings
-        self.inner = SteadySolver(op, SteadySettings(omega=settings.omega))
+        self.settings, self.dt, self.omega = settings, dt, steady.lusgs_omega
+        self.update = ImplicitUpdate(op, steady.lusgs_omega, steady.max_change)
         self.previous = None  # U^{n-1}
         self.time = 0.0
+        self.R = np.zeros_like(U)
         self.Rstar = np.zeros_like(U)
 
     def _volumes(self):
@@ -79,7 +75,7 @@ class DualTimeStepper:
         """(R*, c): the unsteady residual, and the physical-time diagonal factor c."""
         v_new, v_old, v_older = self._volumes()
         bdf2 = Unm1 is not None
-        bdf_residual(R, U, Un, Unm1 if bdf2 else Un, v_new, v_old, v_older, self.settings.dt, bdf2,
+        bdf_residual(R, U, Un, Unm1 if bdf2 else Un, v_new, v_old, v_older, self.dt, bdf2,
                      self.Rstar)
         return self.Rstar, (1.5 if bdf2 else 1.0)
 
@@ -94,21 +90,20 @@ class DualTimeStepper:
 
     def _subiterate(self, U: np.ndarray, Un: np.ndarray) -> StepStats:
         """Pseudo-time LU-SGS iterations on R*(U) = 0 from the predicted U."""
-        s, op = self.settings, self.op
-        R = self.inner.R
+        s, op, R = self.settings, self.op, self.R
         norm0, drop, used = None, 0.0, 0
-        for used in range(1, s.max_subiterations + 1):  # noqa: B007 (reported after the loop)
-            op.residual(U, R, lagged_gradients=(used - 1) % s.gradient_every != 0)
+        for used in range(1, s.dual_subiterations + 1):  # noqa: B007 (reported after the loop)
+            op.residual(U, R, lagged_gradients=(used - 1) % s.dual_gradient_every != 0)
             Rstar, c = self._unsteady_residual(U, Un, self.previous, R)
             norm = density_residual_norm(Rstar, op.mesh.cell_volume)
             norm0 = norm0 or max(norm, 1e-300)
             drop = float(np.log10(norm0 / max(norm, 1e-300)))
-            if drop >= s.subiteration_drop:
+            if drop >= s.dual_drop:
                 break
-            diagonal = op.spectral * (1.0 / s.cfl + 0.5 * s.omega) + c * op.mesh.cell_volume / s.dt
-            self.inner.implicit_update(U, Rstar, diagonal)
+            diagonal = op.spectral * (1.0 / s.dual_cfl + 0.5 * self.omega) + c * op.mesh.cell_volume / self.dt
+            self.update(U, Rstar, diagonal)
         else:  # no break: U was updated after the last residual; face fluxes of U^{n+1}
             op.residual(U, R, lagged_gradients=True)
         self.previous = Un
-        self.time += s.dt
+        self.time += self.dt
         return StepStats(subiterations=used, drop=drop)

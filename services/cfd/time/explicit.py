@@ -7,20 +7,24 @@ as a steady smoother with the local dt_c = CFL V_c / sum_f lambda_f A_f.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ..residual import SpatialOperator
 
+Residual = Callable[[np.ndarray, np.ndarray], None]  # residual(U, R) fills R with R(U)
 
-def ssp_rk3_step(op: SpatialOperator, U: np.ndarray, tau: np.ndarray | float, R: np.ndarray) -> None:
+
+def ssp_rk3_step(residual: Residual, U: np.ndarray, tau: np.ndarray | float, R: np.ndarray) -> None:
     """Advance U in place by one SSP-RK3 step with tau = dt/V (per cell or scalar)."""
     tau = np.asarray(tau)[..., None] if np.ndim(tau) else tau
     U0 = U.copy()
-    op.residual(U, R)
+    residual(U, R)
     U -= tau * R
-    op.residual(U, R)
+    residual(U, R)
     U[:] = 0.75 * U0 + 0.25 * (U - tau * R)
-    op.residual(U, R)
+    residual(U, R)
     U[:] = U0 / 3.0 + 2.0 / 3.0 * (U - tau * R)
 
 
@@ -36,7 +40,7 @@ def advance_explicit(op: SpatialOperator, U: np.ndarray, t_end: float, cfl: floa
     t, steps = 0.0, 0
     while t < t_end * (1.0 - 1e-12):
         dt = min(stable_time_step(op, U, cfl, R), t_end - t)
-        ssp_rk3_step(op, U, dt / op.mesh.cell_volume, R)
+        ssp_rk3_step(op.residual, U, dt / op.mesh.cell_volume, R)
         t += dt
         steps += 1
     return steps

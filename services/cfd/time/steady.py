@@ -16,28 +16,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit, prange
 
 from ..residual import SpatialOperator
+from ..settings import SteadySettings
 from .explicit import ssp_rk3_step
-from .lusgs import lusgs_sweeps, streamwise_order
-
-
-@dataclass
-class SteadySettings:
-    scheme: str = "lusgs"  # or "explicit"
-    cfl: float = 20.0
-    cfl_start: float = 2.0
-    cfl_growth: float = 1.1
-    max_iterations: int = 1000
-    residual_drop: float = 6.0  # orders of magnitude
-    omega: float = 1.0
-    freeze_limiter_drop: float = 3.0
-    freeze_limiter_stall: int = 0  # iterations without 0.1-order progress; 0: never
-    freeze_limiter_stall_drop: float = 1.5  # ... counted only past this drop
-    first_order_iterations: int = 0  # start-up iterations at first order
-    max_change: float = 0.5  # largest relative change of rho and p per update
-    report_every: int = 10
+from .implicit import ImplicitUpdate
 
 
 @dataclass
@@ -52,88 +35,51 @@ def density_residual_norm(R: np.ndarray, volume: np.ndarray) -> float:
     return float(np.sqrt(np.mean((R[:, 0] / volume) ** 2)))
 
 
-@njit(cache=True)
-def _pressure(r, mx, my, mz, e, gamma):
-    return (gamma - 1.0) * (e - 0.5 * (mx * mx + my * my + mz * mz) / r)
-
-
-@njit(cache=True, parallel=True)
-def relaxed_update(U, dU, gamma, max_change):
-    """U += a dU per cell with a <= 1 such that rho and p change by at most
-    max_change of their values and stay positive; returns the number of cells limited."""
-    limited = np.zeros(U.shape[0], np.int64)
-    for c in prange(U.shape[0]):
-        r0 = U[c, 0]
-        p0 = _pressure(U[c, 0], U[c, 1], U[c, 2], U[c, 3], U[c, 4], gamma)
-        a = 1.0
-        for _ in range(30):
-            r1 = U[c, 0] + a * dU[c, 0]
-            p1 = -1.0
-            if r1 > 0.0:
-                p1 = _pressure(r1, U[c, 1] + a * dU[c, 1], U[c, 2] + a * dU[c, 2],
-                               U[c, 3] + a * dU[c, 3], U[c, 4] + a * dU[c, 4], gamma)
-            if p1 > 0.0 and abs(r1 - r0) <= max_change * r0 and abs(p1 - p0) <= max_change * p0:
-                break
-            a *= 0.5
-        else:
-            a = 0.0
-        if a < 1.0:
-            limited[c] = 1
-        if a > 0.0:
-            for v in range(5):
-                U[c, v] += a * dU[c, v]
-    return limited.sum()
-
-
 class SteadySolver:
-    """Drives a SpatialOperator to a steady state."""
+    """Drives a SpatialOperator to a steady state. The solve's own modes (the order of
+    the start-up iterations, the frozen limiter) live here and go with each residual
+    call; the operator keeps none of them."""
 
-    def __init__(self, op: SpatialOperator, settings: SteadySettings):
-        if settings.scheme not in ("lusgs", "explicit"):
-            raise ValueError(f"[cfd] scheme = {settings.scheme!r}; choose 'lusgs' or 'explicit'")
+    def __init__(self, op: SpatialOperator, settings: SteadySettings = SteadySettings()):
         self.op = op
         self.settings = settings
-        self.cell_order, self.rank = streamwise_order(op.mesh.cell_centroid, _direction(op))
-        m = op.mesh.n_cells
-        self.R = np.zeros((m, 5))
-        self.dU = np.zeros((m, 5))
-        self.spatial_order = op.order
+        self.update = ImplicitUpdate(op, settings.lusgs_omega, settings.max_change)
+        self.R = np.zeros((op.mesh.n_cells, 5))
         self.clipped = False
+        self.limiter_frozen = False
         self.may_freeze = True
         self.norm_at_freeze = np.inf
 
-    def implicit_update(self, U: np.ndarray, R: np.ndarray, diagonal: np.ndarray) -> bool:
-        """dU from LU-SGS for residual R and diagonal D, then U += a dU; True if more than
-        0.1 % of the cells had to be limited (the caller then lowers the CFL)."""
-        op, s = self.op, self.settings
-        m = op.mesh
-        lusgs_sweeps(self.cell_order, self.rank, U, R, diagonal, m.cell_neighbours, m.cell_faces,
-                     m.cell_face_sign, m.face_normal, m.face_area, op.face_lambda, op.face_vgn,
-                     s.omega, op.gamma, self.dU)
-        return relaxed_update(U, self.dU, op.gamma, s.max_change) > 1e-3 * U.shape[0]
+    def _mode(self, iteration: int) -> dict:
+        """How R(U) reconstructs at this iteration: first order during the start-up."""
+        start_up = iteration < self.settings.first_order_iterations
+        return {"order": 1 if start_up else None, "freeze_limiter": self.limiter_frozen}
 
-    def iterate(self, U: np.ndarray, cfl: float) -> float:
+    def _residual(self, U: np.ndarray, iteration: int) -> None:
+        self.op.residual(U, self.R, **self._mode(iteration))
+
+    def iterate(self, U: np.ndarray, cfl: float, iteration: int = 0) -> float:
         """One pseudo-time iteration in place; returns the residual norm before the update."""
         op, s = self.op, self.settings
         if s.scheme == "explicit":
-            ssp_rk3_step(op, U, min(cfl, 1.0) / op.spectral, self.R)
-            op.residual(U, self.R)
+            mode = self._mode(iteration)
+            ssp_rk3_step(lambda U_, R_: op.residual(U_, R_, **mode), U, min(cfl, 1.0) / op.spectral, self.R)
+            self._residual(U, iteration)
             return density_residual_norm(self.R, op.mesh.cell_volume)
-        op.residual(U, self.R)
+        self._residual(U, iteration)
         norm = density_residual_norm(self.R, op.mesh.cell_volume)
-        self.clipped = self.implicit_update(U, self.R, op.spectral * (1.0 / cfl + 0.5 * s.omega))
+        self.clipped = self.update(U, self.R, op.spectral * (1.0 / cfl + 0.5 * s.lusgs_omega))
         return norm
 
     def solve(self, U: np.ndarray, progress=None) -> SteadyResult:
         s = self.settings
         result = SteadyResult(0, 0.0)
         cfl = s.cfl_start
-        self.op.order = 1 if s.first_order_iterations > 0 else self.spatial_order
         if s.scheme == "explicit":
-            self.op.residual(U, self.R)
+            self._residual(U, 0)
         norm0 = None
-        for it in range(s.max_iterations + 1):
-            norm = self.iterate(U, cfl) if it < s.max_iterations else self._norm(U)
+        for it in range(s.iterations + 1):
+            norm = self.iterate(U, cfl, it) if it < s.iterations else self._norm(U, it)
             norm0 = norm0 or max(norm, 1e-300)
             drop = float(np.log10(norm0 / max(norm, 1e-300)))
             result.history.append(norm)
@@ -143,7 +89,6 @@ class SteadySolver:
             if drop >= s.residual_drop or not np.isfinite(norm):
                 break
             self._update_limiter_freeze(result, s, norm)
-            self.op.order = 1 if it + 1 < s.first_order_iterations else self.spatial_order
             # Back off where the update had to be clipped to stay physical.
             cfl = max(s.cfl_start, 0.5 * cfl) if self.clipped else min(cfl * s.cfl_growth, s.cfl)
         return result
@@ -152,11 +97,10 @@ class SteadySolver:
         """Freeze the limiter once it is done (below); thaw it for good if the residual
         then grows tenfold over its value at freezing (the frozen limiter let an
         oscillation grow)."""
-        op = self.op
-        if op.freeze_limiter and norm > 10.0 * self.norm_at_freeze:
-            op.freeze_limiter, self.may_freeze = False, False
-        elif not op.freeze_limiter and self.may_freeze and self._limiter_done(result, s):
-            op.freeze_limiter, self.norm_at_freeze = True, norm
+        if self.limiter_frozen and norm > 10.0 * self.norm_at_freeze:
+            self.limiter_frozen, self.may_freeze = False, False
+        elif not self.limiter_frozen and self.may_freeze and self._limiter_done(result, s):
+            self.limiter_frozen, self.norm_at_freeze = True, norm
 
     @staticmethod
     def _limiter_done(result: SteadyResult, s: SteadySettings) -> bool:
@@ -170,12 +114,6 @@ class SteadySolver:
             return False
         return bool(np.log10(h[-n - 1] / max(h[-1], 1e-300)) < 0.1)
 
-    def _norm(self, U: np.ndarray) -> float:
-        self.op.residual(U, self.R)
+    def _norm(self, U: np.ndarray, iteration: int) -> float:
+        self._residual(U, iteration)
         return density_residual_norm(self.R, self.op.mesh.cell_volume)
-
-
-def _direction(op: SpatialOperator) -> np.ndarray:
-    v = op.free_stream.velocity_world
-    n = np.linalg.norm(v)
-    return v / n if n > 0.0 else np.array([1.0, 0.0, 0.0])

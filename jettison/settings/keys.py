@@ -1,9 +1,14 @@
-"""A small declarative language for scenario tables: keys, types, defaults, checks.
+"""The declaration language of settings: keys, types, defaults, units, allowed names, checks.
 
 Each table of a scenario file is described by a `Table` of `Key`s; tables of named
 entries (bodies, joints, ...) by `NamedTables`; tables whose `kind` picks the keys
-by `Variant`. Validation walks the parsed TOML and the spec together, filling in
-defaults, so that every error can name the file, the dotted key and the value.
+by `Variant`. Validation (validate.py) walks the parsed TOML and the declarations
+together, filling in defaults, so that every error can name the file, the dotted
+key and the value. A service declares its own section as frozen dataclasses whose
+fields are keys (section.py): the declaration is then also the typed settings object.
+
+This package imports nothing of jettison's, so that both the scenario loader and
+the services (which declare their sections here) may use it.
 """
 
 from __future__ import annotations
@@ -34,9 +39,17 @@ def non_negative(value: Any) -> str | None:
     return None if value >= 0 else "must be >= 0"
 
 
+def at_least(minimum: float) -> Check:
+    def check(value: Any) -> str | None:
+        return None if value >= minimum else f"must be >= {minimum}"
+
+    check.__doc__ = f">= {minimum}"
+    return check
+
+
 def one_of(*choices: str) -> Check:
     def check(value: Any) -> str | None:
-        return None if value in choices else f"must be one of {', '.join(choices)}"
+        return None if value in choices else f"must be one of {', '.join(map(str, choices))}"
 
     return check
 
@@ -54,20 +67,34 @@ def nonzero_vector(value: Any) -> str | None:
 
 @dataclass(frozen=True)
 class Key:
-    """One key: its type ('float', 'int', 'str', 'bool', 'floats', 'strs', 'matrix', 'tables'),
-    default (REQUIRED for none), checks, and for `tables` the spec of each element."""
+    """One key: its type ('float', 'int', 'str', 'bool', 'floats', 'strs', 'matrix', 'table',
+    'tables'), default (REQUIRED for none), the names it may take (`choices`, empty: any),
+    checks, unit (SI), a one-line doc, and for `tables` the spec of each element."""
 
     type: str
     default: Any = REQUIRED
     checks: tuple[Check, ...] = ()
     doc: str = ""
     element: Any = None  # spec of each element of a list of tables
+    choices: tuple = ()
+    unit: str = ""
+
+    def problem(self, value: Any) -> str | None:
+        """What is wrong with a value of the right type, or None."""
+        if self.choices and value not in self.choices:
+            return f"must be one of {', '.join(map(str, self.choices))}"
+        for check in self.checks:
+            problem = check(value)
+            if problem:
+                return problem
+        return None
 
 
 @dataclass(frozen=True)
 class Table:
     keys: dict[str, Any]  # name -> Key | Table | NamedTables | Variant
     optional: bool = False  # an absent optional table stays absent
+    doc: str = ""
 
 
 @dataclass(frozen=True)

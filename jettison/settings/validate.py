@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .spec import REQUIRED, Context, Key, NamedTables, ScenarioError, Table, Variant
+from .keys import REQUIRED, Context, Key, NamedTables, ScenarioError, Table, Variant
 
 
 def validate_table(data: Any, spec: Table, ctx: Context) -> dict:
@@ -68,10 +68,9 @@ def validate_key(name: str, value: Any, spec: Key, ctx: Context) -> Any:
             raise ctx.error(name, None, "is required" + (f" ({spec.doc})" if spec.doc else ""))
         return _copy_default(spec.default)
     value = coerce(name, value, spec, ctx)
-    for check in spec.checks:
-        problem = check(value)
-        if problem:
-            raise ctx.error(name, value, problem)
+    problem = None if value is None else spec.problem(value)
+    if problem:
+        raise ctx.error(name, value, problem)
     return value
 
 
