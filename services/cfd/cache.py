@@ -2,10 +2,14 @@
 
 Key: SHA-256 of the mesh arrays (nodes, tets, boundary faces and patches: the cells'
 order follows from them), of the [flow] and [cfd] tables as canonical JSON, and of the
-source of the modules that define the discrete steady solution (`SOLVER_SOURCES`), so
-that a changed discretisation never reuses a flow converged by the old one. Value:
-U (M, 5) conservative cell averages plus a small JSON record of how it was converged.
-Stored as <key>.npz under $JETTISON_CACHE_DIR, else ~/.cache/jettison/steady.
+source of every project module the discrete steady solution depends on, so that a
+changed discretisation never reuses a flow converged by the old one. Those modules are
+not listed by hand: they are the entry modules `SOLVER_ENTRIES` and everything of the
+project (`jettison.*`) that they import, directly or not (source_closure.py reads the
+import statements; nothing is run to find them), so that a module the solver comes to
+import is covered the day it is imported.
+Value: U (M, 5) conservative cell averages plus a small JSON record of how it was
+converged. Stored as <key>.npz under $JETTISON_CACHE_DIR, else ~/.cache/jettison/steady.
 A corrupt or mismatched file is ignored (and overwritten), never trusted.
 """
 
@@ -14,26 +18,33 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from .mesh.raw import RawMesh
+from .source_closure import import_closure
 
-# The modules whose code decides what "converged steady flow" means on a given mesh.
-SOLVER_SOURCES = ("residual.py", "gradients.py", "boundary.py", "gas.py", "preprocess.py",
-                  "flux", "limiters", "time/steady.py", "time/lusgs.py")
+# Where the t0 solve's pieces live, relative to this package: the discrete operator
+# R(U), the pseudo-time solver, the [cfd] settings with their defaults, the free stream
+# of [flow] and the RawMesh -> FVMesh step. Their imports are followed from here.
+SOLVER_ENTRIES = ("residual", "time.steady", "time.lusgs", "gradients", "settings", "gas", "preprocess")
 
 
-def solver_fingerprint() -> str:
-    """SHA-256 of the SOLVER_SOURCES' Python files, in a fixed order."""
+def solver_sources() -> dict[str, Path]:
+    """Module name -> source file of the SOLVER_ENTRIES and all they import of the project."""
+    return import_closure([f"{__package__}.{entry}" for entry in SOLVER_ENTRIES])
+
+
+def solver_fingerprint(sources: dict[str, Path] | None = None) -> str:
+    """SHA-256 of the modules' names and bytes, in name order (default: solver_sources())."""
+    sources = solver_sources() if sources is None else sources
     h = hashlib.sha256()
-    here = Path(__file__).parent
-    for name in SOLVER_SOURCES:
-        path = here / name
-        for file in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
-            h.update(file.relative_to(here).as_posix().encode())
-            h.update(file.read_bytes())
+    for name in sorted(sources):
+        source = sources[name].read_bytes()
+        h.update(f"{name}\0{len(source)}\0".encode())  # lengths: no two listings hash alike
+        h.update(source)
     return h.hexdigest()
 
 
@@ -62,9 +73,9 @@ def load_steady(key: str, n_cells: int) -> tuple[np.ndarray, dict] | None:
         with np.load(path) as data:
             U = np.array(data["U"], dtype=np.float64)
             record = json.loads(str(data["record"]))
-    except (OSError, KeyError, ValueError):
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):  # BadZipFile: cut or bit-flipped
         return None
-    if U.shape != (n_cells, 5) or not np.all(np.isfinite(U)):
+    if U.shape != (n_cells, 5) or not np.all(np.isfinite(U)) or not isinstance(record, dict):
         return None
     return U, record
 
