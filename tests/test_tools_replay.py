@@ -18,7 +18,8 @@ from tools_runs import falling_point_run
 
 from jettison.interface import topics, transport
 from jettison.interface.mcap_reader import read_messages
-from jettison.interface.participant import Participant, ParticipantRunner, RunContext
+from jettison.interface.participant import Participant, RunContext
+from jettison.interface.runner import ParticipantRunner
 from jettison.services.recorder.recorder import Recorder
 from jettison.tools.replay import ReplayError, ReplayOptions, replay
 from jettison.tools.runfile import iter_raw, read_metadata, read_scenario

@@ -17,7 +17,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from jettison.interface import messages, topics, transport
+from jettison.interface import join, topics, transport
 
 from .progress import Progress
 from .runfile import check_readable, iter_raw, message_counts, read_scenario, split_key
@@ -74,19 +74,10 @@ class JoinDesk:
         self.queryable = session.declare_queryable(topics.key(run_id, topics.JOIN))
         self.run_id, self.scenario, self.result = run_id, scenario, result
 
-    def welcome(self, name: str) -> bytes:
-        run = self.scenario["run"]
-        part = self.scenario.get("participants", {}).get(name, {})
-        body = messages.make("jettison.Welcome", scenario=self.scenario, t_start=run["t_start"],
-                             t_end=run["t_end"], dt=run["coupling_dt"],
-                             stage=part.get("stage", 0), options=part.get("options", {}))
-        return messages.encode(messages.stamp(body, self.run_id, "replay", -1, 0.0))
-
     def poll(self) -> None:
         while (query := self.queryable.try_recv()) is not None:
-            request = messages.decode(query.payload.to_bytes()) if query.payload else {}
-            name = request.get("name", "")
-            query.reply(query.key_expr, self.welcome(name))
+            name, _observer = join.read_request(query)  # anyone may join a replay
+            query.reply(query.key_expr, join.welcome(self.scenario, name, self.run_id, "replay"))
             self.result.joined.append(name)
 
     def close(self) -> None:

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import zenoh
 
-from jettison.interface import messages, topics, transport
+from jettison.interface import join, messages, topics, transport
 
 from .schedule import Ledger, StepTimes, stages_of
 
@@ -198,21 +198,14 @@ class Coordinator:
         """Participants named by the run join before step 0; an observer that nobody
         expects (a monitor) may join at any time and is neither awaited nor watched."""
         while (query := self.joins.try_recv()) is not None:
-            request = messages.decode(query.payload.to_bytes()) if query.payload else {}
-            name, observer = request.get("name", ""), bool(request.get("observer", False))
+            name, observer = join.read_request(query)
             if name in self.roster.expected:
                 self.roster.joined.add(name)
             elif not observer:
                 query.reply_err(f"{name!r} is not a participant of this run; expected "
                                 f"{sorted(self.roster.expected)} (observers may join any time)")
                 continue
-            part = self.scenario["participants"].get(name, {})
-            welcome = messages.make(
-                "jettison.Welcome", scenario=self.scenario, t_start=self.times.t_start,
-                t_end=self.times.t_end, dt=self.times.dt, stage=part.get("stage", 0),
-                options=part.get("options", {}))
-            payload = messages.encode(messages.stamp(welcome, self.run_id, "coordinator", -1, 0.0))
-            query.reply(query.key_expr, payload)
+            query.reply(query.key_expr, join.welcome(self.scenario, name, self.run_id, "coordinator"))
 
     def _handle(self, item: tuple) -> None:
         kind, a, b = item
