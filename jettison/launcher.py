@@ -23,6 +23,7 @@ from jettison.scenario import load_scenario
 
 from . import summary as summary_mod
 from .service import without_aero
+from .tools.progress import Progress
 
 TERMINATE_GRACE_S = 5.0
 AFTER_COORDINATOR_S = 15.0  # the others leave right after the final status
@@ -71,7 +72,8 @@ class Launcher:
         self.processes: list[Process] = []
         self.status_queue: queue.SimpleQueue = queue.SimpleQueue()
         self.last_status: dict | None = None
-        self.progress = Progress(sys.stdout)
+        # A status comes at most every 0.5 s: draw each; into a log, one every 10 % (or 30 s).
+        self.progress = Progress(stream=sys.stdout, redraw_s=0.0, log_every=0.1)
 
     # -- Processes.
     def _start(self, name: str, args: list[str]) -> None:
@@ -125,7 +127,9 @@ class Launcher:
             except queue.Empty:
                 break
             if self.show_progress:
-                self.progress.show(self.last_status)
+                state = self.last_status["state"]
+                self.progress.show(progress_line(self.last_status), self.last_status["progress"],
+                                   state, final=state in ("completed", "failed"))
 
     # -- The run.
     def run(self) -> RunResult:
@@ -199,28 +203,6 @@ class Launcher:
         summary = summary_mod.build(mcap_path, self.scenario, status, error, wall_s)
         (self.run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
         return RunResult(self.run_dir, status, error, summary)
-
-
-class Progress:
-    """One line updated in place on a terminal; elsewhere a line every 10 % or 30 s."""
-
-    def __init__(self, stream):
-        self.stream = stream
-        self.tty = stream.isatty()
-        self.last_printed = (-1.0, 0.0, "")  # progress, wall time, state
-
-    def show(self, status: dict) -> None:
-        line = progress_line(status)
-        if self.tty:
-            end = "\n" if status["state"] in ("completed", "failed") else ""
-            self.stream.write("\r\033[K" + line + end)
-            self.stream.flush()
-            return
-        progress, wall, state = self.last_printed
-        now = time.monotonic()
-        if (status["state"] != state or status["progress"] - progress >= 0.1 or now - wall >= 30):
-            print(line, file=self.stream, flush=True)
-            self.last_printed = (status["progress"], now, status["state"])
 
 
 def absolute_pythonpath() -> str:
