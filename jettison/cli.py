@@ -59,9 +59,13 @@ def cmd_service(args) -> int:
                        observers=args.observer)
 
 
-# Commands whose modules import heavy libraries (numba, gmsh, matplotlib): their parsers
-# are added only when asked for, so that `jettison service` starts quickly.
-LAZY_COMMANDS = {
+# Every command, in the order `--help` lists them: name -> "module:function" that adds its
+# parser. Some modules import heavy libraries (numba, gmsh, matplotlib), so a module is
+# imported only when its command is asked for; `--help`, or a name that is not here,
+# imports all of them, so that argparse can list or suggest every command.
+COMMANDS = {
+    "run": "jettison.cli:add_run",
+    "service": "jettison.cli:add_service",
     "cfd": "jettison.services.cfd.steady_case:add_cli",
     "aero-table": "jettison.services.aero_table.build:add_cli",
     "inspect": "jettison.tools.inspect:add_cli",
@@ -71,20 +75,17 @@ LAZY_COMMANDS = {
 }
 
 
-def _add_lazy(sub, name: str) -> None:
-    module_name, _, function = LAZY_COMMANDS[name].partition(":")
+def _add_command(sub, name: str) -> None:
+    module_name, _, function = COMMANDS[name].partition(":")
     getattr(importlib.import_module(module_name), function)(sub)
 
 
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="jettison", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    add_run(sub)
-    add_service(sub)
-    wanted = [a for a in (argv or []) if not a.startswith("-")][:1]
-    for name in LAZY_COMMANDS:
-        if not wanted or wanted[0] == name or wanted[0] not in ("run", "service"):
-            _add_lazy(sub, name)
+    asked = next((a for a in argv or [] if not a.startswith("-")), None)
+    for name in [asked] if asked in COMMANDS else COMMANDS:
+        _add_command(sub, name)
     return parser
 
 

@@ -1,13 +1,7 @@
 """The run tools: `jettison inspect`, `replay`, `report`, `export-foxglove`.
 
 Each command's module has `add_cli(subparsers)`, which registers the subcommand with
-`set_defaults(func=...)` (func(args) returns an exit code). Heavy imports
-(matplotlib) happen inside the command functions. Each also runs alone, e.g.
-`python -m jettison.tools.inspect inspect RUN.mcap`.
+`set_defaults(func=...)` (func(args) returns an exit code); `jettison.cli.COMMANDS`
+lists them with every other command. Nothing is imported here, so that a tool's
+module, or `progress` for the launcher, comes without the others.
 """
-
-from __future__ import annotations
-
-from . import foxglove, inspect, replay, report
-
-COMMANDS = [inspect.add_cli, replay.add_cli, report.add_cli, foxglove.add_cli]

@@ -1,21 +1,7 @@
-"""Until the main CLI lists them: `python -m jettison.tools COMMAND ...`."""
+"""`python -m jettison.tools COMMAND ...` is `jettison COMMAND ...`: one command line."""
 
 from __future__ import annotations
 
-import argparse
-import sys
+from jettison.cli import main
 
-from . import COMMANDS
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="jettison")
-    sub = parser.add_subparsers(dest="command", required=True)
-    for add_cli in COMMANDS:
-        add_cli(sub)
-    args = parser.parse_args(argv if argv is not None else sys.argv[1:])
-    try:
-        return args.func(args)
-    except ValueError as err:
-        print(f"jettison: error: {err}", file=sys.stderr)
-        return 2
+__all__ = ["main"]
