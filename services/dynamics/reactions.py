@@ -57,3 +57,24 @@ def split_among_joints(body, joints: list, wrench: tuple[np.ndarray, np.ndarray]
         k += 6 if has_couple else 3
         split[joint.name] = (force, couple)
     return split
+
+
+def update_joint_reactions(bodies: dict, joints: dict, applied: dict, before: dict, h: float) -> None:
+    """Set the reaction of every engaged joint from the step of length h that ended now.
+
+    A joint's reaction is found from the body it is owned by: its bodies[0], or its
+    bodies[1] when bodies[0] is fixed (DART does not move a fixed body, so its balance
+    says nothing). `applied` is {body: (force, moment about the CM)} that the kick put
+    on each body, `before` {body: (v, omega)} the velocities at the step's start."""
+    for name, body in bodies.items():
+        if body.fixed:
+            continue
+        touching = [j for j in joints.values() if j.engaged and body in (j.body0, j.body1)]
+        owned = [j for j in touching if j.body0 is body or j.body0.fixed]
+        if not owned:
+            continue
+        wrench = constraint_wrench(body, np.zeros(3), applied.get(name, (np.zeros(3), np.zeros(3))),
+                                   before[name], h)
+        split = split_among_joints(body, touching, wrench)
+        for joint in owned:
+            joint.reaction_force_world, joint.reaction_moment_world = split[joint.name]

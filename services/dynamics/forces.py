@@ -1,0 +1,64 @@
+"""The force set on the bodies, and putting a weighted kick of it onto DART.
+
+A push is (body, force_world N, point_world m, couple_world N m). The force set of
+a moment is gravity at each free body's CM, the coupling loads (force at the CM and
+moment about it, held over the coupling step), the active springs and the burning
+thrusters. DART clears external forces after each step, so a kick is re-applied
+before every DART step; `apply_kick` also returns, per body, the resultant force and
+the moment about the CM that it applied, for the joint reactions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .kick import Push
+from .world import Body, cross
+
+
+def force_set(bodies: dict[str, Body], gravity_world: np.ndarray, loads: dict,
+              springs: dict, thrusters: dict, t: float) -> list[Push]:
+    """Gravity, the coupling loads, the springs and the thrusters at time t."""
+    pushes = [(n, b.mass * gravity_world, b.position_world(), np.zeros(3))
+              for n, b in bodies.items() if not b.fixed]
+    pushes += [(n, f, bodies[n].position_world(), m) for n, (f, m) in loads.items()]
+    forces = [p for s in springs.values() for p in s.pushes(bodies)]
+    forces += [p for th in thrusters.values() for p in th.pushes(bodies, t)]
+    return pushes + [(n, f, p, np.zeros(3)) for n, f, p in forces]
+
+
+def apply_kick(bodies: dict[str, Body], weighted) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Add every weighted push to DART; {body: (force_world, moment_world about the CM)}."""
+    applied: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for pushes, weight in weighted:
+        for name, force, point, couple in pushes:
+            _add(bodies[name], applied, weight * force, point, weight * couple)
+    return applied
+
+
+def _add(body: Body, applied: dict, force: np.ndarray, point_world: np.ndarray,
+         couple: np.ndarray) -> None:
+    if body.fixed:
+        return
+    body.node.addExtForce(force, point_world, False, False)
+    body.node.addExtTorque(couple, False)
+    f, m = applied.get(body.name, (np.zeros(3), np.zeros(3)))
+    arm = point_world - body.position_world()
+    applied[body.name] = (f + force, m + couple + cross(arm, force))
+
+
+def reaction_pushes(joint) -> list[Push]:
+    """A joint's last reaction as a push on both bodies: part of F_old at its release."""
+    point = joint.body0.point_world(joint.point_body0)
+    force, couple = joint.reaction_force_world, joint.reaction_moment_world
+    return [(joint.body0.name, force, point, couple), (joint.body1.name, -force, point, -couple)]
+
+
+def checked_loads(loads: dict, bodies: dict) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """{body: (force_world N, moment_world N m about the CM)} as float 3-vectors."""
+    checked = {}
+    for name, (force, moment) in loads.items():
+        if name not in bodies:
+            raise ValueError(f"loads[{name!r}]: no such body; bodies: {list(bodies)}")
+        checked[name] = (np.asarray(force, float).reshape(3), np.asarray(moment, float).reshape(3))
+    return checked
