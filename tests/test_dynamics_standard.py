@@ -11,6 +11,7 @@ by bisection to 1e-6 s, event times also within 1e-5 s (the location requirement
 
 from __future__ import annotations
 
+from dataclasses import asdict
 from functools import cache
 from pathlib import Path
 
@@ -18,9 +19,9 @@ import numpy as np
 import pytest
 from dynamics_reference import booster_from_scenario, simulate
 
+from jettison.interface.frames import relative_motion
 from jettison.scenario import load_scenario
 from jettison.services.dynamics.solver import DynamicsSolver, run_to_end
-from jettison.services.dynamics.world import rotation_from_wxyz
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 CASES = ["standard", "standard-alpha0", "standard-alpha1.5", "standard-alpha3",
@@ -36,13 +37,11 @@ def dart_run(case: str):
     return scenario, result, events, solver
 
 
-def relative_motion(result, booster: str) -> dict:
+def booster_motion(result, booster: str) -> dict:
     """dY, dVy (m, m/s) and yaw rate r (rad/s) of the booster CM, core frame, core CM origin."""
     core, b = result.bodies["core"], result.bodies[booster]
-    r_core = rotation_from_wxyz(core.orientation_wxyz)
-    dx = r_core.T @ (b.position_world - core.position_world)
-    dv = r_core.T @ (b.velocity_world - core.velocity_world)
-    return {"dY": dx[1], "dVy": dv[1], "r": b.angular_velocity_body[2]}
+    rel = relative_motion(asdict(core), asdict(b))
+    return {"dY": rel["position"][1], "dVy": rel["velocity"][1], "r": b.angular_velocity_body[2]}
 
 
 def reference_motion(scenario: dict, booster: str) -> tuple[dict, dict]:
@@ -70,7 +69,7 @@ def test_event_times_match_reference(case):
 def test_motion_at_end_matches_reference(case):
     scenario, result, _, _ = dart_run(case)
     for booster in BOOSTERS:
-        got = relative_motion(result, booster)
+        got = booster_motion(result, booster)
         _, expected = reference_motion(scenario, booster)
         for key in ("dY", "dVy", "r"):
             assert got[key] == pytest.approx(expected[key], rel=5e-3), (booster, key)

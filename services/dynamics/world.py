@@ -15,6 +15,8 @@ import dartpy as dart
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from jettison.interface.frames import quat_to_matrix
+
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b for 3-vectors; np.cross costs ~50 us a call, which dominated a step."""
@@ -82,11 +84,6 @@ def quaternion_wxyz(rotation: np.ndarray) -> np.ndarray:
     return -q if w < 0.0 else q
 
 
-def rotation_from_wxyz(q_wxyz) -> np.ndarray:
-    w, x, y, z = np.asarray(q_wxyz, dtype=float)
-    return Rotation.from_quat([x, y, z, w]).as_matrix()
-
-
 def _isometry(position: np.ndarray, rotation: np.ndarray) -> dart.math.Isometry3:
     pose = dart.math.Isometry3()
     pose.set_rotation(rotation)
@@ -98,7 +95,7 @@ def _build_body(name: str, table: dict) -> Body:
     mass = float(table["mass"])
     inertia = np.asarray(table["inertia_body"], dtype=float)
     position = np.asarray(table["cm_world"], dtype=float)
-    rotation = rotation_from_wxyz(table["orientation_wxyz"])
+    rotation = quat_to_matrix(table["orientation_wxyz"])
     skeleton = dart.dynamics.Skeleton(name)
     if table["fixed"]:
         joint, node = skeleton.createWeldJointAndBodyNodePair()

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from jettison.interface.frames import quat_to_matrix
 from jettison.interface.shapes import RevolutionShape, revolution_from_scenario
 
 from .errors import MeshInputError
@@ -46,18 +47,16 @@ class PlacedBody:
 
 
 def quaternion_to_matrix(q_wxyz) -> np.ndarray:
-    """Rotation matrix of a quaternion (w, x, y, z), scalar first; normalised first."""
+    """Rotation matrix of a quaternion (w, x, y, z), scalar first; normalised first.
+
+    Checks the input for meshing, then leaves the arithmetic to the public contract's
+    jettison.interface.frames.quat_to_matrix."""
     q = np.asarray(q_wxyz, dtype=float)
     norm = np.linalg.norm(q)
     if q.shape != (4,) or not np.isfinite(norm) or norm < 1e-12:
         raise MeshInputError(f"orientation quaternion (w, x, y, z) must be 4 finite numbers, "
                              f"not zero: got {q_wxyz!r}")
-    w, x, y, z = q / norm
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
+    return quat_to_matrix(q)
 
 
 def placed_bodies(scenario: dict, poses: dict | None = None) -> list[PlacedBody]:
