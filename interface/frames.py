@@ -1,4 +1,18 @@
-"""Frames and rotations. Quaternions are (w, x, y, z), scalar first, rotating body -> world."""
+"""Frames and rotations. Quaternions are (w, x, y, z), scalar first, rotating body -> world.
+
+Relative motion is that of a body's CM seen from a reference body's frame (origin
+at the reference CM, axes the reference body's, moving and rotating with it). With
+r = x_b - x_ref (world), R the reference body's rotation (body -> world) and ω, α its
+angular velocity and acceleration (world):
+
+    r_rel = Rᵀ r
+    v_rel = Rᵀ (v_b - v_ref - ω × r)                                    = d r_rel / dt
+    a_rel = Rᵀ (a_b - a_ref - α × r - 2 ω × (v_b - v_ref - ω × r) - ω × (ω × r))
+                                                                        = d v_rel / dt
+
+each in the reference body's axes: v_rel is the time derivative of r_rel, a_rel that
+of v_rel. A body fixed to the reference body has r_rel constant and v_rel = a_rel = 0.
+"""
 
 from __future__ import annotations
 
@@ -20,14 +34,31 @@ def yaw_deg(rotation: np.ndarray) -> float:
     return float(np.degrees(np.arctan2(rotation[1, 0], rotation[0, 0])))
 
 
+def _velocity_seen_world(ref: dict, body: dict, offset: np.ndarray) -> np.ndarray:
+    """v_b - v_ref - ω × r in world axes: the CM velocity as the reference frame sees it."""
+    return body["velocity_world"] - ref["velocity_world"] - np.cross(
+        ref["angular_velocity_world"], offset)
+
+
 def relative_motion(ref: dict, body: dict) -> dict:
-    """A body's CM position and velocity relative to a reference body, in the reference
-    body's frame, and its yaw relative to it. `ref`/`body` are BodyState messages."""
+    """r_rel, v_rel (module docstring; m, m/s, reference body's axes) of a body's CM and its
+    yaw relative to the reference body (degrees). `ref`/`body` are BodyState messages."""
     r_ref = quat_to_matrix(ref["orientation_wxyz"])
     r_body = quat_to_matrix(body["orientation_wxyz"])
     offset = body["position_world"] - ref["position_world"]
-    # Velocity seen from the (possibly rotating) reference frame.
-    v_rel = body["velocity_world"] - ref["velocity_world"] - np.cross(
-        ref["angular_velocity_world"], offset)
+    v_rel = _velocity_seen_world(ref, body, offset)
     return {"position": r_ref.T @ offset, "velocity": r_ref.T @ v_rel,
             "yaw_deg": yaw_deg(r_ref.T @ r_body)}
+
+
+def relative_acceleration(ref: dict, body: dict) -> np.ndarray:
+    """a_rel (module docstring; m/s², reference body's axes): the body's CM acceleration
+    seen from the reference body's rotating, accelerating frame. `ref` also needs
+    angular_acceleration_world, both need acceleration_world."""
+    rotation = quat_to_matrix(ref["orientation_wxyz"])
+    omega, alpha = ref["angular_velocity_world"], ref["angular_acceleration_world"]
+    r = body["position_world"] - ref["position_world"]
+    v_seen = _velocity_seen_world(ref, body, r)
+    a = (body["acceleration_world"] - ref["acceleration_world"] - np.cross(alpha, r)
+         - 2.0 * np.cross(omega, v_seen) - np.cross(omega, np.cross(omega, r)))
+    return rotation.T @ a

@@ -8,14 +8,9 @@ step holds NaN there.
 
 Relative motion is the paper's: a body's CM relative to the reference body's CM
 (scenario run.reference_body, the world when there is none), in the reference
-body's frame. With r = p_b - p_ref, ω, α the reference body's angular velocity and
-acceleration (world) and R its rotation (body -> world):
-
-    r_rel = Rᵀ r
-    v_rel = Rᵀ (v_b - v_ref - ω × r)                                (seen from the ref frame)
-    a_rel = Rᵀ (a_b - a_ref - α × r - 2 ω × (v_b - v_ref - ω × r) - ω × (ω × r))
-
-Position and velocity come from jettison.interface.frames.relative_motion.
+body's frame, as seen from that rotating frame: position, velocity and yaw from
+jettison.interface.frames.relative_motion, acceleration from
+frames.relative_acceleration (the formulas are in that module's docstring).
 """
 
 from __future__ import annotations
@@ -26,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from jettison.interface import frames, topics
+from jettison.interface.frames import relative_acceleration
 from jettison.summary import WORLD_STATE, fixed_reference
 
 from ..progress import Progress
@@ -109,18 +105,6 @@ def _column(rows: dict[int, dict], steps: np.ndarray, name: str, width: int | No
 def _body(rows: dict[int, dict], steps: np.ndarray) -> BodyHistory:
     vectors = {name: _column(rows, steps, name, 3) for name in STATE_VECTORS}
     return BodyHistory(orientation_wxyz=_column(rows, steps, "orientation_wxyz", 4), **vectors)
-
-
-def relative_acceleration(ref: dict, body: dict) -> np.ndarray:
-    """a_rel of the module docstring: the body's CM acceleration seen from the
-    reference body's (rotating, accelerating) frame, in that frame."""
-    rotation = frames.quat_to_matrix(ref["orientation_wxyz"])
-    omega, alpha = ref["angular_velocity_world"], ref["angular_acceleration_world"]
-    r = body["position_world"] - ref["position_world"]
-    v_seen = body["velocity_world"] - ref["velocity_world"] - np.cross(omega, r)
-    a = (body["acceleration_world"] - ref["acceleration_world"] - np.cross(alpha, r)
-         - 2.0 * np.cross(omega, v_seen) - np.cross(omega, np.cross(omega, r)))
-    return rotation.T @ a
 
 
 def _state_at(history: BodyHistory, i: int) -> dict:
