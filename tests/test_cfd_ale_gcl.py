@@ -23,13 +23,16 @@ from jettison.services.cfd.motion.geometry import moved_fv_mesh
 from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.remesh.transfer import transfer_solution
 from jettison.services.cfd.residual import SpatialOperator
-from jettison.services.cfd.time.ale_dual import AleDualTimeStepper, update_geometry
-from jettison.services.cfd.time.dual import DualTimeSettings, DualTimeStepper
+from jettison.services.cfd.settings import DualTimeSettings, OperatorSettings
+from jettison.services.cfd.time.ale_dual import AleDualTimeStepper
+from jettison.services.cfd.time.dual import DualTimeStepper
 
 FLOW = {"mach": 1.6, "pressure": 4728.9, "temperature": 217.65, "gamma": 1.4,
         "gas_constant": 287.053, "direction_world": [1.0, 0.3, -0.2]}
 SIDES = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")
 DT = 1e-3
+# Four sub-iterations to a 3-order drop, gradients every sub-iteration: the GCL holds for any.
+SUBITERATIONS = DualTimeSettings(dual_subiterations=4, dual_drop=3.0, dual_cfl=50.0, dual_gradient_every=1)
 TOLERANCE = 1e-11
 
 
@@ -48,8 +51,8 @@ def _displaced(nodes0, t):
 
 
 def _stepper(mesh, fs, U):
-    op = SpatialOperator(mesh, fs, order=2)
-    return AleDualTimeStepper(op, DualTimeSettings(dt=DT, max_subiterations=4), U)
+    op = SpatialOperator(mesh, fs, OperatorSettings(order=2))
+    return AleDualTimeStepper(op, SUBITERATIONS, DT, U)
 
 
 def _deviation(U, fs):
@@ -101,12 +104,11 @@ def test_one_volume_for_all_levels_breaks_uniformity(fs):
     mesh = _box(7, seed=3)
     U = np.tile(fs.conservative(), (mesh.n_cells, 1))
     ale = AleGeometry(mesh)
-    op = SpatialOperator(mesh, fs, order=2)
-    static = DualTimeStepper(op, DualTimeSettings(dt=DT, max_subiterations=4), U)
+    op = SpatialOperator(mesh, fs, OperatorSettings(order=2))
+    static = DualTimeStepper(op, SUBITERATIONS, DT, U)
     for n in range(1, 3):
         step = ale.advance(_displaced(mesh.nodes, n * DT), DT, "bdf1")
-        update_geometry(op, step.mesh, 0.05, 1.0)
-        op.face_vgn[:] = step.face_vgn
+        op.move_to(step.mesh, step.face_vgn)
         static.previous = None  # BDF1 both steps, as the geometry was made for
         static.step(U)
     assert _deviation(U, fs) > 1e-4

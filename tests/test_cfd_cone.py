@@ -22,7 +22,8 @@ from jettison.services.cfd.loads import wall_pressure
 from jettison.services.cfd.mesh.raw import Patch, RawMesh
 from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.residual import SpatialOperator
-from jettison.services.cfd.time.steady import SteadySettings, SteadySolver
+from jettison.services.cfd.settings import OperatorSettings, SteadySettings
+from jettison.services.cfd.time.steady import SteadySolver
 
 MACH, HALF_ANGLE, GAMMA = 1.6, np.radians(15.0), 1.4
 LENGTH, BOX = 1.0, 1.2  # cone length, lateral box size (m, nondimensional here)
@@ -123,9 +124,9 @@ def cone_surface_pressure(h_wall, h_far, venkat_k=0.05):
     """Converged mean p/p_inf on the cone between 0.3 L and 0.9 L, and the cell count."""
     mesh = build_fv_mesh(cone_mesh(h_wall, h_far))
     fs = FreeStream(1.0, np.array([MACH * np.sqrt(GAMMA), 0.0, 0.0]), 1.0, GAMMA, 1.0)
-    op = SpatialOperator(mesh, fs, venkat_k=venkat_k)
+    op = SpatialOperator(mesh, fs, OperatorSettings(venkat_k=venkat_k))
     U = np.tile(fs.conservative(), (mesh.n_cells, 1))
-    result = SteadySolver(op, SteadySettings(max_iterations=400, residual_drop=5.0, cfl=50.0)).solve(U)
+    result = SteadySolver(op, SteadySettings(iterations=400, residual_drop=5.0, cfl=50.0)).solve(U)
     p = wall_pressure(mesh, op.face_flux)
     walls = np.nonzero(mesh.face_kind == 0)[0]
     x = mesh.face_centroid[walls, 0]

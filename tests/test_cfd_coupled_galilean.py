@@ -25,10 +25,10 @@ import pytest
 
 from jettison.scenario import load_scenario
 from jettison.services.cfd.coupled.flow import CoupledFlow
-from jettison.services.cfd.coupled.settings import CoupledSettings
 from jettison.services.cfd.gas import free_stream_from_flow
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.participant import initial_poses
+from jettison.services.cfd.settings import CfdSettings
 
 SCENARIO = Path(__file__).parent / "data" / "cfd_single_booster.toml"
 W = np.array([-20.0, 15.0, 0.0])  # m/s, world: the body flies into the stream and sideways
@@ -58,7 +58,7 @@ def case():
     raw = generate_mesh(scenario, "draft", poses)
     equivalent = copy.deepcopy(scenario)
     equivalent["flow"] = equivalent_flow(scenario, W)
-    steady = CoupledFlow(equivalent, lambda p, box: raw, poses, DT, CoupledSettings())
+    steady = CoupledFlow(equivalent, lambda p, box: raw, poses, DT, CfdSettings.from_scenario(equivalent))
     assert steady.converge_steady()["residual_drop"] >= 4.0
     cm = poses["booster"][0]
     return scenario, raw, poses, steady.U.copy(), steady.loads({"booster": cm})["booster"]
@@ -70,7 +70,8 @@ def test_moving_body_carries_the_equivalent_steady_load(case, coupling):
     force_ref, moment_ref = np.asarray(reference["force"]), np.asarray(reference["moment"])
     scale = np.linalg.norm(force_ref)
     assert abs(force_ref[1]) > 0.2 * scale  # the sideslip load is large: a real check
-    moving = CoupledFlow(scenario, lambda p, box: raw, poses, DT, CoupledSettings(coupling=coupling))
+    settings = CfdSettings.from_scenario(scenario).replace(coupling=coupling)
+    moving = CoupledFlow(scenario, lambda p, box: raw, poses, DT, settings)
     moving.U[:] = galilean_shift(U_steady, W)
     moving.refresh()
     cm0, q = poses["booster"]
@@ -98,7 +99,7 @@ def test_remesh_mid_run_conserves_and_stays_within_the_mesh_to_mesh_spread(case)
 
     scenario, raw, poses, U_steady, reference = case
     mesher = lambda p, box: raw if p is poses else generate_mesh(scenario, "draft", p, box)  # noqa: E731
-    moving = CoupledFlow(scenario, mesher, poses, DT, CoupledSettings(),
+    moving = CoupledFlow(scenario, mesher, poses, DT, CfdSettings.from_scenario(scenario),
                          watch=WatchSettings(min_quality_ratio=0.97))
     moving.U[:] = galilean_shift(U_steady, W)
     moving.refresh()
@@ -123,7 +124,7 @@ def test_remesh_mid_run_conserves_and_stays_within_the_mesh_to_mesh_spread(case)
     equivalent = copy.deepcopy(scenario)
     equivalent["flow"] = equivalent_flow(scenario, W)
     steady_new = CoupledFlow(equivalent, lambda p, box: new_raw, {"booster": remesh_pose}, DT,
-                             CoupledSettings())
+                             CfdSettings.from_scenario(equivalent))
     steady_new.converge_steady()
     new_ref = steady_new.loads({"booster": remesh_pose[0]})["booster"]
     spread_f = np.abs(np.subtract(new_ref["force"], reference["force"]))

@@ -7,7 +7,8 @@ from jettison.services.cfd.gas import free_stream_from_flow, primitive_to_conser
 from jettison.services.cfd.mesh.raw import Patch
 from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.residual import SpatialOperator
-from jettison.services.cfd.time.steady import SteadySettings, SteadySolver
+from jettison.services.cfd.settings import OperatorSettings, SteadySettings
+from jettison.services.cfd.time.steady import SteadySolver
 
 FLOW = {"mach": 1.6, "pressure": 4728.9, "temperature": 217.65, "gamma": 1.4,
         "gas_constant": 287.053, "direction_world": [1.0, 0.3, -0.2]}
@@ -39,9 +40,9 @@ def test_free_stream_is_preserved_to_round_off():
     mesh = _jittered_box()
     fs = free_stream_from_flow(FLOW)
     for flux in ("hllc", "roe"):
-        op = SpatialOperator(mesh, fs, flux=flux)
+        op = SpatialOperator(mesh, fs, OperatorSettings(flux=flux))
         U = np.tile(fs.conservative(), (mesh.n_cells, 1))
-        SteadySolver(op, SteadySettings(max_iterations=20)).solve(U)
+        SteadySolver(op, SteadySettings(iterations=20)).solve(U)
         # Per-variable scale: |U_inf| plus rho_inf |V_inf| (the momentum size) for each.
         scale = np.abs(fs.conservative()) + fs.density * fs.speed
         assert np.all(np.abs(U - fs.conservative()).max(axis=0) < 1e-12 * scale)

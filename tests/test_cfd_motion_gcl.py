@@ -115,6 +115,7 @@ def test_solver_keeps_a_uniform_flow_on_the_moving_mesh():
     from jettison.services.cfd.gas import FreeStream, primitive_to_conservative
     from jettison.services.cfd.mesh.raw import Patch
     from jettison.services.cfd.residual import SpatialOperator
+    from jettison.services.cfd.settings import OperatorSettings
 
     sides = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")
     raw = box_mesh((6, 5, 5), jitter=0.15, seed=4, patches={s: Patch(s, "farfield") for s in sides})
@@ -125,7 +126,7 @@ def test_solver_keeps_a_uniform_flow_on_the_moving_mesh():
     dt = 1e-3
     x1 = mesh.nodes + np.where(boundary[:, None], 0.0, smooth_motion(mesh.nodes, 0.03, 0.5))
     step = AleGeometry(mesh).advance(x1, dt, "bdf1")
-    op = SpatialOperator(step.mesh, fs, flux="hllc", order=2)
+    op = SpatialOperator(step.mesh, fs, OperatorSettings(flux="hllc", order=2))
     op.face_vgn[:] = step.face_vgn
     W = np.tile(fs.primitive(), (mesh.n_cells, 1))
     U = np.empty_like(W)

@@ -15,6 +15,7 @@ from jettison.services.cfd.gas import FreeStream, primitive_to_conservative
 from jettison.services.cfd.mesh.raw import Patch
 from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.residual import SpatialOperator
+from jettison.services.cfd.settings import OperatorSettings
 
 SIDES = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")
 
@@ -23,7 +24,7 @@ def _wall_fluxes(velocity, wall_velocity):
     """Wall pressure, mass and energy flux on all faces for a uniform gas, first order."""
     mesh = build_fv_mesh(box_mesh((3, 3, 3), patches={s: Patch(s, "wall", "box") for s in SIDES}))
     fs = FreeStream(1.2, np.zeros(3), 1.0e5, 1.4, 287.0)
-    op = SpatialOperator(mesh, fs, order=1)
+    op = SpatialOperator(mesh, fs, OperatorSettings(order=1))
     op.set_face_velocity(np.tile(wall_velocity, (mesh.n_faces, 1)))
     W = np.tile([1.2, *velocity, 1.0e5], (mesh.n_cells, 1))
     U = np.zeros_like(W)

@@ -13,13 +13,15 @@ from jettison.services.cfd.gas import FreeStream, primitive_to_conservative
 from jettison.services.cfd.mesh.raw import Patch
 from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.residual import SpatialOperator
-from jettison.services.cfd.time.dual import DualTimeSettings, DualTimeStepper
+from jettison.services.cfd.settings import DualTimeSettings, OperatorSettings
+from jettison.services.cfd.time.dual import DualTimeStepper
 from jettison.services.cfd.time.explicit import advance_explicit
 
 GAMMA = 1.4
 LEFT = (1.0, 0.0, 1.0)
 RIGHT = (0.125, 0.0, 0.1)
 T_END = 0.2
+DT_DUAL = 2.0e-3  # s, dual time: 5 times the explicit step
 
 
 def _pressure_function(p, rho, u, pk):
@@ -64,13 +66,14 @@ def exact_riemann(x, t, left=LEFT, right=RIGHT, x0=0.5):
     return rho, u, p
 
 
-def _sod_setup(nx, flux="hllc"):
+def _sod_setup(nx, flux="hllc", order=2):
     walls = {"xmin": Patch("xmin", "wall", "tube"), "xmax": Patch("xmax", "wall", "tube")}
     h = 1.0 / nx
     raw = box_mesh((nx, 1, 1), (1.0, h, h), patches=walls)
     mesh = build_fv_mesh(raw)
     fs = FreeStream(1.0, np.zeros(3), 1.0, GAMMA, 1.0)
-    op = SpatialOperator(mesh, fs, flux=flux, limiter="venkatakrishnan", venkat_k=1.0)
+    op = SpatialOperator(mesh, fs, OperatorSettings(flux=flux, limiter="venkatakrishnan", venkat_k=1.0,
+                                                  order=order))
     x = mesh.cell_centroid[:, 0]
     W = np.zeros((mesh.n_cells, 5))
     W[:, 0] = np.where(x < 0.5, LEFT[0], RIGHT[0])
@@ -120,11 +123,11 @@ def test_sod_dual_time_bdf2():
     cells meets the explicit scheme's L1(rho) bound (0.9 h): the BDF2 error O(dt^2) is
     small against the O(h) capture error (measured 0.67 h; explicit 0.66 h)."""
     mesh, op, U = _sod_setup(100)
-    settings = DualTimeSettings(dt=2.0e-3, subiteration_drop=3.0, max_subiterations=60, cfl=20.0)
-    stepper = DualTimeStepper(op, settings, U)
-    for _ in range(int(round(T_END / settings.dt))):
+    settings = DualTimeSettings(dual_drop=3.0, dual_subiterations=60, dual_cfl=20.0, dual_gradient_every=1)
+    stepper = DualTimeStepper(op, settings, DT_DUAL, U)
+    for _ in range(int(round(T_END / DT_DUAL))):
         stats = stepper.step(U)
-        assert stats.drop >= settings.subiteration_drop or stats.subiterations == settings.max_subiterations
+        assert stats.drop >= settings.dual_drop, stats  # solved to the drop, not stopped by the cap
     err = _l1_density_error(mesh, U)
     assert err < 0.9 / 100, err
 
@@ -139,14 +142,14 @@ def test_lagged_gradients_reach_the_same_step_solution():
     converged = {}
     for every in (1, 2):
         mesh, op, U = _sod_setup(100)
-        settings = DualTimeSettings(dt=2.0e-3, subiteration_drop=12.0, max_subiterations=400, cfl=20.0,
-                                    gradient_every=every)
-        DualTimeStepper(op, settings, U).step(U)
+        settings = DualTimeSettings(dual_drop=12.0, dual_subiterations=400, dual_cfl=20.0,
+                                    dual_gradient_every=every)
+        DualTimeStepper(op, settings, DT_DUAL, U).step(U)
         converged[every] = U
     assert np.abs(converged[2] - converged[1]).max() < 1e-9
     mesh, op, U = _sod_setup(100)
-    DualTimeStepper(op, DualTimeSettings(dt=2.0e-3, subiteration_drop=3.0, max_subiterations=60, cfl=20.0,
-                                         gradient_every=2), U).step(U)
+    usual = DualTimeSettings(dual_drop=3.0, dual_subiterations=60, dual_cfl=20.0, dual_gradient_every=2)
+    DualTimeStepper(op, usual, DT_DUAL, U).step(U)
     assert np.abs(U - converged[1]).max() > 1e-7
 
 
@@ -155,9 +158,9 @@ def test_after_a_step_the_face_fluxes_are_those_of_the_new_state():
     After the last sub-iteration's update the stepper evaluates the residual once more,
     so at first order (no gradients, nothing lagged) those fluxes must equal a fresh
     evaluation at U^{n+1} exactly; without it they would be one update old."""
-    mesh, op, U = _sod_setup(100)
-    op.order = 1
-    stepper = DualTimeStepper(op, DualTimeSettings(dt=2.0e-3, subiteration_drop=12.0, max_subiterations=3), U)
+    mesh, op, U = _sod_setup(100, order=1)
+    settings = DualTimeSettings(dual_drop=12.0, dual_subiterations=3, dual_cfl=50.0, dual_gradient_every=1)
+    stepper = DualTimeStepper(op, settings, DT_DUAL, U)
     assert stepper.step(U).subiterations == 3
     after_step = op.face_flux.copy()
     op.residual(U, np.zeros_like(U))

@@ -7,9 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from jettison.scenario import builtin_scenario_path, load_scenario
-from jettison.services.cfd.errors import CfdInputError
-from jettison.services.cfd.settings import operator_options, steady_settings
+from jettison.scenario import ScenarioError, builtin_scenario_path, load_scenario
 from jettison.services.cfd.steady_case import add_cli, run_steady
 
 
@@ -43,12 +41,16 @@ def test_cli_registers_cfd_steady():
     assert args.scenario == "some.toml" and args.preset == "medium" and callable(args.func)
 
 
-@pytest.mark.parametrize("key, value", [("flux", "ausm"), ("limiter", "minmod"), ("cfl", -1.0),
-                                        ("iterations", 2.5), ("order", 3)])
-def test_bad_cfd_keys_name_the_key(key, value):
-    with pytest.raises(CfdInputError, match=key):
-        operator_options({key: value})
-        steady_settings({key: value})
+@pytest.mark.parametrize("key, value", [("flux", "\"ausm\""), ("limiter", "\"minmod\""), ("cfl", "-1.0"),
+                                        ("iterations", "2.5"), ("order", "3")])
+def test_bad_cfd_keys_are_refused_by_the_loader_naming_file_and_key(tmp_path, key, value):
+    """Reference: the declared type and names of each key (services/cfd/settings.py);
+    the error names the file that set the key, the dotted key and the value."""
+    path = tmp_path / "bad.toml"
+    path.write_text(f'extends = "{builtin_scenario_path("standard")}"\n[cfd]\n{key} = {value}\n')
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    assert err.value.file == str(path) and err.value.key == f"cfd.{key}"
 
 
 @pytest.mark.slow

@@ -18,7 +18,8 @@ from jettison.services.cfd.loads import wall_pressure
 from jettison.services.cfd.mesh.raw import Patch
 from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.residual import SpatialOperator
-from jettison.services.cfd.time.steady import SteadySettings, SteadySolver
+from jettison.services.cfd.settings import OperatorSettings, SteadySettings
+from jettison.services.cfd.time.steady import SteadySolver
 
 MACH, THETA, GAMMA = 2.0, np.radians(10.0), 1.4
 CORNER, LENGTH, HEIGHT = 0.2, 1.0, 0.9
@@ -51,9 +52,9 @@ def _solve_ramp():
     fs = FreeStream(1.0, np.array([MACH * np.sqrt(GAMMA), 0.0, 0.0]), 1.0, GAMMA, 1.0)
     # Unit-size domain: eps^2 = (K h / 1)^3 with K = 5 keeps the limiter off in the
     # smooth post-shock region, so the residual converges without freezing it.
-    op = SpatialOperator(mesh, fs, flux="hllc", limiter="venkatakrishnan", venkat_k=5.0)
+    op = SpatialOperator(mesh, fs, OperatorSettings(flux="hllc", limiter="venkatakrishnan", venkat_k=5.0))
     U = np.tile(fs.conservative(), (mesh.n_cells, 1))
-    result = SteadySolver(op, SteadySettings(max_iterations=800, cfl=100.0)).solve(U)
+    result = SteadySolver(op, SteadySettings(iterations=800, cfl=100.0)).solve(U)
     return mesh, op, U, result
 
 

@@ -13,10 +13,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from . import checks
-from .schema import scenario_spec
 from jettison.settings.keys import Context, ScenarioError
 from jettison.settings.validate import validate_table
+
+from . import checks
+from .schema import scenario_spec
 
 BUILTIN = {"standard": "standard.toml"}
 

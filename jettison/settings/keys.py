@@ -32,10 +32,12 @@ REQUIRED = object()
 
 
 def positive(value: Any) -> str | None:
+    """> 0"""
     return None if value > 0 else "must be > 0"
 
 
 def non_negative(value: Any) -> str | None:
+    """>= 0"""
     return None if value >= 0 else "must be >= 0"
 
 
@@ -51,6 +53,7 @@ def one_of(*choices: str) -> Check:
     def check(value: Any) -> str | None:
         return None if value in choices else f"must be one of {', '.join(map(str, choices))}"
 
+    check.__doc__ = ", ".join(map(str, choices))
     return check
 
 
@@ -58,10 +61,12 @@ def vector(n: int) -> Check:
     def check(value: Any) -> str | None:
         return None if len(value) == n else f"must have {n} components"
 
+    check.__doc__ = f"{n} components"
     return check
 
 
 def nonzero_vector(value: Any) -> str | None:
+    """not the zero vector"""
     return None if math.hypot(*value) > 0 else "must not be the zero vector"
 
 

@@ -130,7 +130,8 @@ class SpatialOperator:
     """
 
     def __init__(self, mesh: FVMesh, free_stream: FreeStream,
-                 settings: OperatorSettings = OperatorSettings()):
+                 settings: OperatorSettings | None = None):
+        settings = settings or OperatorSettings()  # None: the declared defaults
         self.settings = settings
         self.free_stream = free_stream
         self.gamma = free_stream.gamma

@@ -23,6 +23,7 @@ dominant).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from jettison.settings import from_table, section_keys, setting
@@ -40,6 +41,7 @@ COUPLINGS = ("dual_time", "quasi_steady")
 
 
 def _distinct_planes(planes) -> str | None:
+    """each of y, z, at most once"""
     unknown = [p for p in planes if p not in SYMMETRY_AXES]
     if unknown:
         return f"{unknown[0]!r} is not one of {', '.join(sorted(SYMMETRY_AXES))}"
@@ -133,3 +135,14 @@ class CfdSettings:
     @classmethod
     def from_scenario(cls, scenario: dict) -> CfdSettings:
         return cls.from_table(scenario["cfd"])
+
+    def replace(self, **keys) -> CfdSettings:
+        """A copy with some [cfd] keys changed (by their scenario names), for code that
+        varies a setting it built itself; a name no group declares is a TypeError."""
+        groups = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        for name, group in groups.items():
+            mine = {k: keys.pop(k) for k in list(keys) if hasattr(group, k)}
+            groups[name] = dataclasses.replace(group, **mine)
+        if keys:
+            raise TypeError(f"no [cfd] key {sorted(keys)}")
+        return CfdSettings(**groups)

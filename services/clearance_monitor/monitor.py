@@ -1,6 +1,7 @@
 """Watches the bodies' states and warns when two joined bodies come too close.
 
-It uses nothing but `jettison.interface`: it reads state/<body>, computes the
+It uses nothing but `jettison.interface` (and `jettison.settings` for its [safety]
+declaration, settings.py): it reads state/<body>, computes the
 minimum distance between the surfaces of each pair of bodies that a joint joins,
 publishes it on monitor/clearance/<pair>, and publishes a `clearance_warning`
 event on events/clearance_monitor the first time a pair falls below the
@@ -16,6 +17,9 @@ from jettison.interface import messages, topics
 from jettison.interface.clearance import joined_pairs
 from jettison.interface.frames import quat_to_matrix
 from jettison.interface.participant import Participant, RunContext
+from jettison.settings import from_table
+
+from .settings import SafetySettings
 
 
 def monitor_topic(pair: str) -> str:
@@ -31,7 +35,7 @@ class ClearanceMonitor(Participant):
 
     def setup(self, run: RunContext) -> None:
         self.run = run
-        self.threshold = run.scenario.get("safety", {}).get("min_clearance", 0.0)
+        self.threshold = from_table(SafetySettings, run.scenario["safety"]).min_clearance
         self.pairs = joined_pairs(run.scenario)
         self.states: dict[str, dict] = {}
         self.minimum: dict[str, tuple[float, float]] = {}  # pair -> (distance, t)

@@ -32,7 +32,7 @@ class AleDualTimeStepper(DualTimeStepper):
     A new mesh (remesh) needs a new stepper: the history of U and V lives on the old cells."""
 
     def __init__(self, op: SpatialOperator, settings: DualTimeSettings, dt: float, U: np.ndarray,
-                 steady: SteadySettings = SteadySettings()):
+                 steady: SteadySettings | None = None):
         super().__init__(op, settings, dt, U, steady)
         self.predict = PREDICTORS[settings.dual_predictor]
         self.ale: AleStep | None = None

@@ -57,7 +57,8 @@ class DualTimeStepper:
     update takes omega and max_change from the steady settings, as the t0 solve does."""
 
     def __init__(self, op: SpatialOperator, settings: DualTimeSettings, dt: float, U: np.ndarray,
-                 steady: SteadySettings = SteadySettings()):
+                 steady: SteadySettings | None = None):
+        steady = steady or SteadySettings()  # None: the declared defaults
         self.op = op
         self.settings, self.dt, self.omega = settings, dt, steady.lusgs_omega
         self.update = ImplicitUpdate(op, steady.lusgs_omega, steady.max_change)

@@ -40,7 +40,8 @@ class SteadySolver:
     the start-up iterations, the frozen limiter) live here and go with each residual
     call; the operator keeps none of them."""
 
-    def __init__(self, op: SpatialOperator, settings: SteadySettings = SteadySettings()):
+    def __init__(self, op: SpatialOperator, settings: SteadySettings | None = None):
+        settings = settings or SteadySettings()  # None: the declared defaults
         self.op = op
         self.settings = settings
         self.update = ImplicitUpdate(op, settings.lusgs_omega, settings.max_change)
