@@ -7,6 +7,7 @@ from scipy.optimize import brentq
 from jettison.services.cfd.boundary import wall_pressure
 from jettison.services.cfd.boxmesh import box_mesh
 from jettison.services.cfd.gradients import GradientStencil
+from jettison.services.cfd.least_squares import adjugate3
 from jettison.services.cfd.preprocess import build_fv_mesh
 
 GAMMA = 1.4
@@ -39,6 +40,20 @@ def test_vertex_stencil_is_every_cell_sharing_a_node(mesh):
         expected = {j for j in range(mesh.n_cells)
                     if j != c and set(mesh.tets[j]) & set(mesh.tets[c])}
         assert set(g.cells[g.offsets[c]:g.offsets[c + 1]]) == expected
+
+
+def test_adjugate_over_determinant_is_the_inverse():
+    """The 3x3 inverse both stencils share (least_squares.adjugate3), for a general
+    (non-symmetric) matrix and a least-squares normal matrix sum w d d^T: A X = I and
+    det A as numpy's LU gives it, to cond(A) eps (the accuracy of any inverse)."""
+    rng = np.random.default_rng(3)
+    d = rng.normal(size=(40, 3))
+    w = 1.0 / (d * d).sum(axis=1)
+    for a in (rng.normal(size=(3, 3)), np.einsum("k,ki,kj->ij", w, d, d)):
+        *adjugate, det = adjugate3(*a.ravel())
+        tolerance = 10.0 * np.linalg.cond(a) * np.finfo(float).eps
+        np.testing.assert_allclose(a @ np.reshape(adjugate, (3, 3)) / det, np.eye(3), rtol=0, atol=tolerance)
+        assert det == pytest.approx(np.linalg.det(a), rel=tolerance)
 
 
 def _toro_pressure_function(p, rho, pk):
