@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from jettison.settings import section_keys, setting
+from jettison.settings import from_table, section_keys, setting
 from jettison.settings.keys import positive
 
 
@@ -12,6 +12,11 @@ from jettison.settings.keys import positive
 class DynamicsSettings:
     internal_dt: float = setting(1.0e-4, positive, unit="s", doc="DART's step inside a coupling step")
     event_tolerance: float = setting(1.0e-6, positive, unit="s", doc="event location accuracy")
+
+    @classmethod
+    def from_scenario(cls, scenario: dict) -> DynamicsSettings:
+        """From the [dynamics] table of a loaded scenario (validated, defaults filled in)."""
+        return from_table(cls, scenario["dynamics"])
 
 
 KEYS = section_keys(DynamicsSettings)

@@ -43,6 +43,7 @@ from .mechanisms import Mechanisms
 from .midstep import MidStepVelocities, Velocities, velocities_of
 from .reactions import update_joint_reactions
 from .results import BodyState, JointState, SpringState, StepResult
+from .settings import DynamicsSettings
 from .springs import build_springs
 from .thrusters import build_thrusters
 from .world import build_world, quaternion_wxyz, restore_state, save_state, step_world
@@ -65,9 +66,9 @@ class DynamicsSolver:
         self.joints = build_joints(scenario, self.bodies, self.world)
         self.springs = build_springs(scenario, self.bodies)
         self.thrusters = build_thrusters(scenario, self.bodies)
-        self.internal_dt = float(scenario["dynamics"]["internal_dt"])
-        self.mechanisms = Mechanisms(self.joints, self.springs, self.thrusters,
-                                     float(scenario["dynamics"]["event_tolerance"]))
+        settings = DynamicsSettings.from_scenario(scenario)
+        self.internal_dt = settings.internal_dt
+        self.mechanisms = Mechanisms(self.joints, self.springs, self.thrusters, settings.event_tolerance)
         self._loads: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self._applied: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self._history = MidStepVelocities(self.time, velocities_of(self.bodies))

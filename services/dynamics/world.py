@@ -17,6 +17,8 @@ from scipy.spatial.transform import Rotation
 
 from jettison.interface.frames import quat_to_matrix
 
+from .settings import DynamicsSettings
+
 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b for 3-vectors; np.cross costs ~50 us a call, which dominated a step."""
@@ -115,7 +117,7 @@ def build_world(scenario: dict) -> tuple[dart.simulation.World, dict[str, Body]]
     """A DART world holding every scenario body at its initial pose and velocity."""
     world = dart.simulation.World()
     world.setGravity(np.asarray(scenario["environment"]["gravity_world"], dtype=float))
-    world.setTimeStep(float(scenario["dynamics"]["internal_dt"]))
+    world.setTimeStep(DynamicsSettings.from_scenario(scenario).internal_dt)
     world.setTime(float(scenario["run"]["t_start"]))
     bodies = {}
     for name, table in scenario["bodies"].items():
