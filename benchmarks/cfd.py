@@ -23,10 +23,10 @@ import numba
 import numpy as np
 
 from jettison.scenario import builtin_scenario_path, load_scenario
-from jettison.services.cfd.gas import free_stream_from_flow
+from jettison.services.cfd.euler.gas import free_stream_from_flow
+from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.generate import generate_mesh
-from jettison.services.cfd.preprocess import build_fv_mesh
-from jettison.services.cfd.residual import SpatialOperator
 from jettison.services.cfd.settings import CfdSettings
 from jettison.services.cfd.time.steady import SteadySolver
 

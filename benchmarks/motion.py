@@ -19,13 +19,13 @@ from pathlib import Path
 
 import numpy as np
 
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.motion.deform import RigidBlendDeformation
 from jettison.services.cfd.motion.gcl import AleGeometry, gcl_defect
 from jettison.services.cfd.motion.geometry import moved_fv_mesh
 from jettison.services.cfd.motion.rigid import RigidMotion
 from jettison.services.cfd.motion.watch import QualityWatch
-from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.remesh.transfer import transfer_solution
 
 BOOSTERS = {"booster_right": 1.0, "booster_left": -1.0}

@@ -15,14 +15,14 @@ would be of the order of the relative volume change per step, here ~1e-2).
 import numpy as np
 import pytest
 
-from jettison.services.cfd.boxmesh import box_mesh
-from jettison.services.cfd.gas import free_stream_from_flow
+from jettison.services.cfd.euler.gas import free_stream_from_flow
+from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.mesh.boxmesh import box_mesh
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.raw import Patch
 from jettison.services.cfd.motion.gcl import AleGeometry
 from jettison.services.cfd.motion.geometry import moved_fv_mesh
-from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.remesh.transfer import transfer_solution
-from jettison.services.cfd.residual import SpatialOperator
 from jettison.services.cfd.settings import DualTimeSettings, OperatorSettings
 from jettison.services.cfd.time.ale_dual import AleDualTimeStepper
 from jettison.services.cfd.time.dual import DualTimeStepper

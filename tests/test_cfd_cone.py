@@ -17,11 +17,11 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from jettison.services.cfd.gas import FreeStream
-from jettison.services.cfd.loads import wall_pressure
+from jettison.services.cfd.euler.gas import FreeStream
+from jettison.services.cfd.euler.loads import wall_pressure
+from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.raw import Patch, RawMesh
-from jettison.services.cfd.preprocess import build_fv_mesh
-from jettison.services.cfd.residual import SpatialOperator
 from jettison.services.cfd.settings import OperatorSettings, SteadySettings
 from jettison.services.cfd.time.steady import SteadySolver
 

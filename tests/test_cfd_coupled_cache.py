@@ -1,4 +1,4 @@
-"""The steady-flow cache (services/cfd/cache.py): an unchanged mesh, [flow], [cfd] and
+"""The steady-flow cache (services/cfd/steady_case/cache.py): an unchanged mesh, [flow], [cfd] and
 solver code hit and return exactly what was stored; a change of any of them misses;
 the code fingerprinted is every module the solver imports, as Python itself loads
 them (checked in a fresh interpreter); a damaged file is ignored, not trusted."""
@@ -12,15 +12,15 @@ import zipfile
 import numpy as np
 import pytest
 
-from jettison.services.cfd import cache
-from jettison.services.cfd.boxmesh import box_mesh
-from jettison.services.cfd.source_closure import import_closure
+from jettison.services.cfd.steady_case import cache
+from jettison.services.cfd.mesh.boxmesh import box_mesh
+from jettison.services.cfd.steady_case.source_closure import import_closure
 
 FLOW = {"mach": 1.6, "pressure": 4728.9, "temperature": 217.65}
 CFD = {"preset": "draft", "order": 1}
 # The modules the t0 solve is made of (coupled/flow.py converge_steady): the operator,
 # the pseudo-time solver, the [cfd] settings, the free stream, RawMesh -> FVMesh.
-STEADY_SOLVE_MODULES = ("residual", "time.steady", "settings", "gas", "preprocess")
+STEADY_SOLVE_MODULES = ("euler.residual", "time.steady", "settings", "euler.gas", "mesh.finite_volume")
 
 
 @pytest.fixture
@@ -73,8 +73,9 @@ def test_a_change_of_any_fingerprinted_source_misses(raw, tmp_path, monkeypatch)
         assert changed != key, name
         assert cache.load_steady(changed, raw.tets.shape[0]) is None
     copy = tmp_path / "copy.py"
-    copy.write_bytes(sources["jettison.services.cfd.residual"].read_bytes())
-    monkeypatch.setattr(cache, "solver_sources", lambda: {**sources, "jettison.services.cfd.residual": copy})
+    residual = "jettison.services.cfd.euler.residual"
+    copy.write_bytes(sources[residual].read_bytes())
+    monkeypatch.setattr(cache, "solver_sources", lambda: {**sources, residual: copy})
     assert cache.steady_key(raw, FLOW, CFD) == key  # the same bytes elsewhere: the same solver
 
 

@@ -25,7 +25,7 @@ import pytest
 
 from jettison.scenario import load_scenario
 from jettison.services.cfd.coupled.flow import CoupledFlow
-from jettison.services.cfd.gas import free_stream_from_flow
+from jettison.services.cfd.euler.gas import free_stream_from_flow
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.participant import initial_poses
 from jettison.services.cfd.settings import CfdSettings

@@ -2,11 +2,11 @@
 
 import numpy as np
 
-from jettison.services.cfd.boxmesh import box_mesh, carve
-from jettison.services.cfd.gas import free_stream_from_flow, primitive_to_conservative
+from jettison.services.cfd.euler.gas import free_stream_from_flow, primitive_to_conservative
+from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.mesh.boxmesh import box_mesh, carve
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.raw import Patch
-from jettison.services.cfd.preprocess import build_fv_mesh
-from jettison.services.cfd.residual import SpatialOperator
 from jettison.services.cfd.settings import OperatorSettings, SteadySettings
 from jettison.services.cfd.time.steady import SteadySolver
 

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from jettison.services.cfd.boundary import wall_pressure
-from jettison.services.cfd.boxmesh import box_mesh
-from jettison.services.cfd.gradients import GradientStencil
-from jettison.services.cfd.least_squares import adjugate3
-from jettison.services.cfd.preprocess import build_fv_mesh
+from jettison.services.cfd.euler.boundary import wall_pressure
+from jettison.services.cfd.gradients.least_squares import adjugate3
+from jettison.services.cfd.gradients.stencil import GradientStencil
+from jettison.services.cfd.mesh.boxmesh import box_mesh
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 
 GAMMA = 1.4
 

@@ -2,12 +2,12 @@
 
 import numpy as np
 
-from jettison.services.cfd.boxmesh import box_mesh, carve
-from jettison.services.cfd.gas import FreeStream
-from jettison.services.cfd.loads import integrate_loads, wall_pressure
+from jettison.services.cfd.euler.gas import FreeStream
+from jettison.services.cfd.euler.loads import integrate_loads, wall_pressure
+from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.mesh.boxmesh import box_mesh, carve
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.raw import Patch
-from jettison.services.cfd.preprocess import build_fv_mesh
-from jettison.services.cfd.residual import SpatialOperator
 
 SIDES = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")
 

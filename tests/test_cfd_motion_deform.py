@@ -9,8 +9,8 @@ at both radii), and the two-wall share d_c / (d_b + d_c) (a linear ramp across a
 import numpy as np
 import pytest
 
-from jettison.services.cfd.boxmesh import box_mesh, carve
 from jettison.services.cfd.errors import CfdInputError
+from jettison.services.cfd.mesh.boxmesh import box_mesh, carve
 from jettison.services.cfd.mesh.raw import Patch
 from jettison.services.cfd.motion.deform import (
     BlendingRadii,

@@ -9,9 +9,9 @@ every cell's volume, and its exact normal speed (omega x r) . n is constant in t
 import numpy as np
 import pytest
 
-from jettison.services.cfd.boxmesh import box_mesh
+from jettison.services.cfd.mesh.boxmesh import box_mesh
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.motion.gcl import AleGeometry, cell_swept_sum, gcl_defect
-from jettison.services.cfd.preprocess import build_fv_mesh
 
 # Round-off: sums of a few products of O(h) lengths, compared with O(h^3) volumes.
 ROUND_OFF = 1e-12
@@ -111,10 +111,10 @@ def test_solver_keeps_a_uniform_flow_on_the_moving_mesh():
     supersonic stream satisfies the BDF1 ALE update exactly:
         V^{n+1} U - V^n U + dt R(U) = 0 in every cell (round-off),
     because the fluxes of F(U).n over a closed cell cancel and -U sum s vgn A dt is the
-    volume change. This checks that our vgn sign and area match residual.py's."""
-    from jettison.services.cfd.gas import FreeStream, primitive_to_conservative
+    volume change. This checks that our vgn sign and area match euler/residual.py's."""
+    from jettison.services.cfd.euler.gas import FreeStream, primitive_to_conservative
+    from jettison.services.cfd.euler.residual import SpatialOperator
     from jettison.services.cfd.mesh.raw import Patch
-    from jettison.services.cfd.residual import SpatialOperator
     from jettison.services.cfd.settings import OperatorSettings
 
     sides = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")

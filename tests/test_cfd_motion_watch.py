@@ -8,7 +8,7 @@ judged by measuring every step's mesh independently (volumes, mean-ratio quality
 import numpy as np
 import pytest
 
-from jettison.services.cfd.boxmesh import box_mesh
+from jettison.services.cfd.mesh.boxmesh import box_mesh
 from jettison.services.cfd.motion.watch import Decision, QualityWatch, WatchSettings, mesh_health
 
 

@@ -10,11 +10,11 @@ mirror problem gives p* = p + rho c |q| (acoustic) to first order in q = u·n - 
 
 import numpy as np
 
-from jettison.services.cfd.boxmesh import box_mesh
-from jettison.services.cfd.gas import FreeStream, primitive_to_conservative
+from jettison.services.cfd.euler.gas import FreeStream, primitive_to_conservative
+from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.mesh.boxmesh import box_mesh
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.raw import Patch
-from jettison.services.cfd.preprocess import build_fv_mesh
-from jettison.services.cfd.residual import SpatialOperator
 from jettison.services.cfd.settings import OperatorSettings
 
 SIDES = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")

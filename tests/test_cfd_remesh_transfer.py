@@ -11,10 +11,10 @@ transfer onto the same mesh must return the old averages.
 import numpy as np
 import pytest
 
-from jettison.services.cfd.boxmesh import box_mesh, carve
+from jettison.services.cfd.mesh.boxmesh import box_mesh, carve
 from jettison.services.cfd.mesh.farfield import FarField
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.raw import Patch
-from jettison.services.cfd.preprocess import build_fv_mesh
 from jettison.services.cfd.remesh.transfer import transfer_solution
 
 ROUND_OFF = 1e-12  # relative, sums over ~10^4 cells of O(1) values

@@ -8,11 +8,11 @@ star pressure. Left (rho, u, p) = (1, 0, 1), right (0.125, 0, 0.1), gamma = 1.4,
 import numpy as np
 from scipy.optimize import brentq
 
-from jettison.services.cfd.boxmesh import box_mesh
-from jettison.services.cfd.gas import FreeStream, primitive_to_conservative
+from jettison.services.cfd.euler.gas import FreeStream, primitive_to_conservative
+from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.mesh.boxmesh import box_mesh
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.raw import Patch
-from jettison.services.cfd.preprocess import build_fv_mesh
-from jettison.services.cfd.residual import SpatialOperator
 from jettison.services.cfd.settings import DualTimeSettings, OperatorSettings
 from jettison.services.cfd.time.dual import DualTimeStepper
 from jettison.services.cfd.time.explicit import advance_explicit

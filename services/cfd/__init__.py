@@ -1,19 +1,23 @@
 """Our own 3D Euler finite-volume solver on unstructured tetrahedra (Numba).
 
-Where each idea lives (see docs/numerics.md for the equations):
-- mesh/            gmsh generation of the scenario geometry -> RawMesh (mesh/raw.py)
-- preprocess.py    RawMesh -> FVMesh: faces, owner/neighbour, normals, volumes, patches
-- gas.py           primitive/conservative conversions, the free stream of [flow]
+Each room, and what it is (see docs/numerics.md for the equations):
+- participant.py   the service: the CFD as a lockstep participant on the bus
+- settings.py      the [cfd] table: every key declared once, as frozen settings objects
+- errors.py        the CFD's input errors
+- mesh/            gmsh generation of the scenario geometry -> RawMesh (raw.py), the
+                   RawMesh -> FVMesh step (finite_volume.py), presets, and structured
+                   box meshes for verification cases (boxmesh.py)
+- euler/           the discrete equations: gas.py (state, free stream), boundary.py,
+                   residual.py (R(U), SpatialOperator), loads.py (wall pressure -> loads)
 - flux/            upwind fluxes by name: hllc.py, roe.py (euler.py: the exact flux)
-- gradients.py     least-squares gradients
-- least_squares.py vertex stencils and the least-squares pieces gradients.py and remesh/ share
-- limiters/        venkatakrishnan.py, barth_jespersen.py
-- boundary.py      slip wall (moving), symmetry, characteristic far field
-- residual.py      R(U): the finite-volume operator (SpatialOperator)
-- time/            steady.py (local dt, LU-SGS in lusgs.py), explicit.py (SSP-RK3),
-                   dual.py (BDF2 dual time stepping)
-- loads.py         wall pressure -> force and moment per body (symmetry mirrors)
-- settings.py      the [cfd] keys and their defaults
-- steady_case.py   `jettison cfd steady SCENARIO`
-- boxmesh.py       structured tet meshes of mapped boxes, for verification cases
+- limiters/        slope limiters by name: venkatakrishnan.py, barth_jespersen.py
+- gradients/       least-squares gradients on a stencil by name (stencil.py) and the
+                   pieces they share with remesh/ (least_squares.py)
+- time/            steady.py (local dt, implicit.py: LU-SGS in lusgs.py), explicit.py
+                   (SSP-RK3), dual.py (BDF2 dual time), ale_dual.py (moving mesh),
+                   predictors.py (start of the sub-iterations, by name)
+- motion/          the mesh following the bodies (deformation, GCL grid speeds, watch)
+- remesh/          regeneration and the conservative transfer of the flow
+- coupled/         one run's flow, one coupling step at a time (no bus code)
+- steady_case/     the t0 steady flow on its own (`jettison cfd steady`) and its cache
 """

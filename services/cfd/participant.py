@@ -2,7 +2,7 @@
 
 setup: meshes the fluid at the scenario's t0 poses ([cfd] preset).
 initial_outputs (t0): the steady flow at those poses (from the cache when the same
-  mesh, [flow] and [cfd] were converged before; cache.py), and its loads. It runs
+  mesh, [flow] and [cfd] were converged before; steady_case/cache.py), and its loads. It runs
   here rather than in setup because the initial stage has the step timeout
   ([run] step_timeout_s, 600 s) while setup has only the join timeout.
 step (t -> t + dt): the mesh follows the poses of state/<body> at t + dt, the flow
@@ -25,9 +25,9 @@ import numpy as np
 from jettison.interface import messages, topics
 from jettison.interface.participant import Inputs, Participant, ParticipantError, RunContext
 
-from .cache import load_steady, steady_key, store_steady
 from .coupled.flow import CoupledFlow
 from .settings import CfdSettings
+from .steady_case.cache import load_steady, steady_key, store_steady
 
 log = logging.getLogger("jettison.cfd")
 SOURCE = "cfd"

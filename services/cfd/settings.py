@@ -3,7 +3,7 @@
 The table is five groups side by side; each group is the frozen settings object of
 the code that uses it, and the scenario loader validates [cfd] against their fields:
   MeshSettings      mesh/: preset, symmetry planes, the far-field box
-  OperatorSettings  residual.py: flux, limiter, order, gradients (the discrete R(U))
+  OperatorSettings  euler/residual.py: flux, limiter, order, gradients (the discrete R(U))
   SteadySettings    time/steady.py: the pseudo-time solve of the t0 flow
   DualTimeSettings  time/dual.py: the sub-iterations of each physical step
   CoupledSettings   coupled/ and participant.py: how the flow follows the bodies
@@ -30,7 +30,7 @@ from jettison.settings import from_table, section_keys, setting
 from jettison.settings.keys import at_least, non_negative, positive
 
 from .flux import FLUXES
-from .gradients import STENCILS  # TODO(rooms): light registry
+from .gradients import STENCILS
 from .limiters import LIMITERS
 from .mesh.farfield import SYMMETRY_AXES
 from .mesh.presets import PRESETS
@@ -112,7 +112,7 @@ class CoupledSettings:
                             doc="flow per coupling step: ALE dual time or quasi-steady iterations")
     quasi_steady_iterations: int = setting(5, at_least(1), doc="iterations per step (quasi_steady)")
     field_every: int = setting(50, non_negative, doc="field/cfd/* every N steps (0: t0 only)")
-    steady_cache: bool = setting(True, doc="reuse a converged t0 flow (cache.py)")
+    steady_cache: bool = setting(True, doc="reuse a converged t0 flow (steady_case/cache.py)")
 
 
 GROUPS = (MeshSettings, OperatorSettings, SteadySettings, DualTimeSettings, CoupledSettings)

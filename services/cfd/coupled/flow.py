@@ -21,12 +21,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import CfdInputError
-from ..gas import free_stream_from_flow
-from ..loads import integrate_loads, wall_pressure
+from ..euler.gas import free_stream_from_flow
+from ..euler.loads import integrate_loads, wall_pressure
+from ..euler.residual import SpatialOperator
+from ..mesh.finite_volume import SYMMETRY, WALL
 from ..motion.moving_mesh import MovingMesh, Poses
 from ..motion.watch import Decision, WatchSettings
-from ..preprocess import SYMMETRY, WALL
-from ..residual import SpatialOperator
 from ..settings import CfdSettings
 from ..time.ale_dual import AleDualTimeStepper
 from ..time.implicit import ImplicitUpdate

@@ -37,7 +37,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..errors import CfdInputError
-from ..preprocess import FVMesh
+from ..mesh.finite_volume import FVMesh
 from .geometry import moved_fv_mesh, oriented_face_nodes
 
 SCHEMES = ("bdf1", "bdf2")

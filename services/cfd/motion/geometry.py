@@ -14,9 +14,9 @@ import dataclasses
 import numpy as np
 from numba import njit, prange
 
+from ..mesh.finite_volume import FVMesh
 from ..mesh.quality import tet_volumes
 from ..mesh.topology import OUTWARD_FACES
-from ..preprocess import FVMesh
 
 
 def oriented_face_nodes(mesh: FVMesh) -> np.ndarray:

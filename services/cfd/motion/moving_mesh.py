@@ -25,8 +25,8 @@ import numpy as np
 
 from ..errors import CfdInputError
 from ..mesh.farfield import FarField
+from ..mesh.finite_volume import FVMesh, build_fv_mesh
 from ..mesh.raw import RawMesh
-from ..preprocess import FVMesh, build_fv_mesh
 from ..remesh.transfer import TransferReport, transfer_solution
 from .deform import BlendingRadii, RigidBlendDeformation
 from .gcl import AleGeometry, AleStep

@@ -4,7 +4,7 @@ Barycentric coordinates of p in cell c (vertices x_0..x_3):
     (l_1, l_2, l_3) = J_c^{-1} (p - x_0),  l_0 = 1 - l_1 - l_2 - l_3,  J_c = [x_1-x_0, x_2-x_0, x_3-x_0].
 p is inside when all l_k >= -tol. Otherwise the walk steps to the neighbour across
 the face opposite the most negative l_k (cell_neighbours[c, k] is the cell across the
-face opposite vertex k, preprocess.py). A walk that leaves the mesh (a non-convex
+face opposite vertex k, mesh/finite_volume.py). A walk that leaves the mesh (a non-convex
 domain, or p outside it: a new wall faceted differently from the old) is retried from
 the next nearest centroids; a point found in no cell takes the cell where it is least
 outside, with its barycentric coordinates clamped to >= 0 and renormalised, i.e. the

@@ -18,8 +18,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..errors import CfdInputError
-from ..least_squares import node_cells
-from ..preprocess import FVMesh
+from ..gradients.least_squares import node_cells
+from ..mesh.finite_volume import FVMesh
 from .stencil import barth_jespersen_vertices, stencil_bounds, vertex_lsq_gradients
 
 RECONSTRUCTIONS = ("constant", "linear", "limited")

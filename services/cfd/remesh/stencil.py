@@ -2,8 +2,8 @@
 
 The stencil of cell c is every cell sharing a node with it, walked through the cells
 around each node (least_squares.node_cells): a cell sharing m nodes is counted m
-times, which only weights it more (the solver's gradients.py lists each once and adds
-ghost states). Weighted least squares with w = 1/|d|^2 (least_squares.py),
+times, which only weights it more (the solver's gradients/stencil.py lists each once and adds
+ghost states). Weighted least squares with w = 1/|d|^2 (gradients/least_squares.py),
     grad u_c = A^{-1} sum_j w_j d_j (u_j - u_c),  A = sum_j w_j d_j d_j^T,  d_j = x_j - x_c,
 is exact for linear u in every cell, at the boundary too (unlike the four face
 neighbours, which at a boundary cell are too few without ghost states).
@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ..least_squares import adjugate3, lsq_weight
+from ..gradients.least_squares import adjugate3, lsq_weight
 
 
 @njit(cache=True, parallel=True)

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import CfdInputError
-from ..preprocess import FVMesh
+from ..mesh.finite_volume import FVMesh
 from .conservation import correct_totals
 from .locate import PointLocator
 from .quadrature import quadrature_points

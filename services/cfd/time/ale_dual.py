@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..euler.residual import SpatialOperator
 from ..motion.gcl import AleStep
-from ..residual import SpatialOperator
 from ..settings import DualTimeSettings, SteadySettings
 from .dual import DualTimeStepper, StepStats
 from .predictors import PREDICTORS

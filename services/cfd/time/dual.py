@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from ..residual import SpatialOperator
+from ..euler.residual import SpatialOperator
 from ..settings import DualTimeSettings, SteadySettings
 from .implicit import ImplicitUpdate
 from .steady import density_residual_norm

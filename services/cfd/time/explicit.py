@@ -11,7 +11,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..residual import SpatialOperator
+from ..euler.residual import SpatialOperator
 
 Residual = Callable[[np.ndarray, np.ndarray], None]  # residual(U, R) fills R with R(U)
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ..residual import SpatialOperator
+from ..euler.residual import SpatialOperator
 from .lusgs import lusgs_sweeps, streamwise_order
 
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..residual import SpatialOperator
+from ..euler.residual import SpatialOperator
 from ..settings import SteadySettings
 from .explicit import ssp_rk3_step
 from .implicit import ImplicitUpdate

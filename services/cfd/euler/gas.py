@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .errors import CfdInputError
+from ..errors import CfdInputError
 
 
 @njit(cache=True, parallel=True)

@@ -22,10 +22,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ..mesh.finite_volume import FARFIELD, FVMesh
+from . import STENCILS
 from .least_squares import adjugate3, lsq_weight, vertex_stencil
-from .preprocess import FARFIELD, FVMesh
-
-STENCILS = ("vertex", "face")
 
 
 def cell_stencil(mesh: FVMesh, stencil: str) -> tuple[np.ndarray, np.ndarray]:

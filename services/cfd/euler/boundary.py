@@ -19,7 +19,7 @@ Normals point out of the fluid; v_g is the face's normal grid speed.
 
 from numba import njit
 
-from .preprocess import FARFIELD, SYMMETRY, WALL
+from ..mesh.finite_volume import FARFIELD, SYMMETRY, WALL
 
 BOUNDARY_KINDS = {"wall": WALL, "farfield": FARFIELD, "symmetry": SYMMETRY}
 

@@ -23,18 +23,20 @@ from pathlib import Path
 
 import numpy as np
 
-from .mesh.raw import RawMesh
+from ..mesh.raw import RawMesh
 from .source_closure import import_closure
 
-# Where the t0 solve's pieces live, relative to this package: the discrete operator
+CFD_PACKAGE = __package__.rpartition(".")[0]  # jettison.services.cfd
+# Where the t0 solve's pieces live, relative to the CFD package: the discrete operator
 # R(U), the pseudo-time solver, the [cfd] settings with their defaults, the free stream
 # of [flow] and the RawMesh -> FVMesh step. Their imports are followed from here.
-SOLVER_ENTRIES = ("residual", "time.steady", "time.lusgs", "gradients", "settings", "gas", "preprocess")
+SOLVER_ENTRIES = ("euler.residual", "time.steady", "time.lusgs", "gradients.stencil", "settings", "euler.gas",
+                  "mesh.finite_volume")
 
 
 def solver_sources() -> dict[str, Path]:
     """Module name -> source file of the SOLVER_ENTRIES and all they import of the project."""
-    return import_closure([f"{__package__}.{entry}" for entry in SOLVER_ENTRIES])
+    return import_closure([f"{CFD_PACKAGE}.{entry}" for entry in SOLVER_ENTRIES])
 
 
 def solver_fingerprint(sources: dict[str, Path] | None = None) -> str:

@@ -14,8 +14,8 @@ from itertools import permutations
 
 import numpy as np
 
-from .mesh.raw import Patch, RawMesh
-from .mesh.topology import OUTWARD_FACES, face_keys
+from .raw import Patch, RawMesh
+from .topology import OUTWARD_FACES, face_keys
 
 SIDES = ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")
 

@@ -13,13 +13,13 @@ import time
 
 import numpy as np
 
-from .gas import free_stream_from_flow
-from .loads import integrate_loads, wall_pressure
-from .mesh.presets import PRESETS
-from .preprocess import build_fv_mesh
-from .residual import SpatialOperator
-from .settings import CfdSettings
-from .time.steady import SteadySolver
+from ..euler.gas import free_stream_from_flow
+from ..euler.loads import integrate_loads, wall_pressure
+from ..euler.residual import SpatialOperator
+from ..mesh.finite_volume import build_fv_mesh
+from ..mesh.presets import PRESETS
+from ..settings import CfdSettings
+from ..time.steady import SteadySolver
 
 
 def body_moment_points(scenario: dict, mesh) -> dict[str, np.ndarray]:

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import CfdInputError
-from .preprocess import WALL, FVMesh
+from ..errors import CfdInputError
+from ..mesh.finite_volume import WALL, FVMesh
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 

@@ -1,5 +1,5 @@
 """Vertex stencils and weighted least squares: the pieces the solver's gradients
-(gradients.py) and the remesh reconstruction (remesh/stencil.py) share.
+(gradients/stencil.py) and the remesh reconstruction (remesh/stencil.py) share.
 
 For cell c with stencil points x_k, d_k = x_k - x_c and weights w_k = 1/|d_k|^2,
     grad u_c = A^{-1} sum_k w_k d_k (u_k - u_c),   A = sum_k w_k d_k d_k^T.

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import CfdInputError
-from .mesh.raw import PATCH_KINDS, Patch, RawMesh
-from .mesh.topology import OUTWARD_FACES, face_keys
+from ..errors import CfdInputError
+from .raw import PATCH_KINDS, Patch, RawMesh
+from .topology import OUTWARD_FACES, face_keys
 
 # Boundary kinds in the face-kind array (interior faces are -1).
 WALL, FARFIELD, SYMMETRY = 0, 1, 2

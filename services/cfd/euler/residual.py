@@ -14,13 +14,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ..flux.dispatch import flux_id, riemann_flux
+from ..gradients.stencil import GradientStencil
+from ..limiters.cell import cell_limiter, limiter_id, venkatakrishnan_eps2
+from ..mesh.finite_volume import FARFIELD, WALL, FVMesh
+from ..settings import OperatorSettings
 from .boundary import ghost_state, wall_pressure
-from .flux.dispatch import flux_id, riemann_flux
 from .gas import FreeStream, conservative_to_primitive
-from .gradients import GradientStencil
-from .limiters.cell import cell_limiter, limiter_id, venkatakrishnan_eps2
-from .preprocess import FARFIELD, WALL, FVMesh
-from .settings import OperatorSettings
 
 
 @njit(cache=True, parallel=True)
