@@ -12,8 +12,8 @@ import zipfile
 import numpy as np
 import pytest
 
-from jettison.services.cfd.steady_case import cache
 from jettison.services.cfd.mesh.boxmesh import box_mesh
+from jettison.services.cfd.steady_case import cache
 from jettison.services.cfd.steady_case.source_closure import import_closure
 
 FLOW = {"mach": 1.6, "pressure": 4728.9, "temperature": 217.65}

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from jettison.interface.shapes import revolution_from_scenario
+from jettison.scenario import load_scenario
 from jettison.services.cfd.mesh.checks import area_vectors
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_mean_ratio
@@ -18,8 +18,7 @@ STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
 
 @pytest.fixture(scope="module")
 def standard():
-    with STANDARD.open("rb") as handle:
-        scenario = tomllib.load(handle)
+    scenario = load_scenario(STANDARD)
     return scenario, generate_mesh(scenario, preset="draft")
 
 

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import tomllib
+import dataclasses
 from pathlib import Path
 
 import gmsh
 import numpy as np
 import pytest
 
+from jettison.scenario import load_scenario
 from jettison.services.cfd.mesh.bodies import placed_bodies
 from jettison.services.cfd.mesh.checks import area_vectors, enclosed_volume
 from jettison.services.cfd.mesh.errors import MeshInputError
@@ -16,13 +17,19 @@ from jettison.services.cfd.mesh.farfield import far_field_box, reference_bounds
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_volumes
 from jettison.services.cfd.mesh.stl import read_stl
+from jettison.services.cfd.settings import MeshSettings
 
 STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
 
 
+def mesh_keys(**keys) -> dict:
+    """A [cfd] table as the scenario loader completes it: the mesh's declared defaults
+    (services/cfd/settings.py, MeshSettings) with the test's keys."""
+    return {**dataclasses.asdict(MeshSettings()), **keys}
+
+
 def load_standard() -> dict:
-    with STANDARD.open("rb") as handle:
-        return tomllib.load(handle)
+    return load_scenario(STANDARD)
 
 
 def default_box(scenario: dict):
@@ -51,15 +58,15 @@ def test_far_field_keys_override_the_defaults():
 
 
 @pytest.mark.parametrize("change, match", [
-    (lambda s: s["cfd"].update(farfield_lateral=-1.0), "cfd.farfield_lateral"),
-    (lambda s: s["cfd"].update(symmetry=["x"]), "cfd.symmetry"),
     (lambda s: s["bodies"]["core"]["shape"].update(kind="stl", file=__file__),
      "not a readable STL"),
     (lambda s: s["bodies"]["core"]["shape"].update(kind="blob"), "bodies.core.shape.kind"),
     (lambda s: s["flow"].update(direction_world=[0.0, 1.0, 0.0]), "flow.direction_world"),
 ])
 def test_bad_input_is_refused_naming_the_key(change, match):
-    """Reference: the style rule: bad input gets a ValueError naming key and value."""
+    """Reference: the style rule: bad input gets a ValueError naming key and value. (The
+    types, ranges and names of the [cfd] keys are the scenario loader's to refuse:
+    tests/test_settings_declarations.py; these are what only the mesher can know.)"""
     scenario = load_standard()
     change(scenario)
     with pytest.raises(MeshInputError, match=match):
@@ -104,7 +111,7 @@ def test_step_body_is_imported_and_cut_exactly(tmp_path):
         "flow": {"mach": 1.6, "direction_world": [1.0, 0.0, 0.0]},
         "bodies": {"cube": {"cm_world": [5.0, 0.0, 0.0],
                             "shape": {"kind": "step", "file": str(step)}}},
-        "cfd": {"farfield_upstream": 1.0, "farfield_downstream": 1.5, "farfield_lateral": 1.0},
+        "cfd": mesh_keys(farfield_upstream=1.0, farfield_downstream=1.5, farfield_lateral=1.0),
     }
     mesh = generate_mesh(scenario, "draft")
     lower, upper = (np.array(mesh.info["farfield"][k]) for k in ("lower_m", "upper_m"))
@@ -184,7 +191,7 @@ def test_stl_body_is_cut_exactly(tmp_path):
         "flow": {"mach": 1.6},
         "bodies": {"ball": {"cm_world": [5.0, 0.0, 0.0],
                             "shape": {"kind": "stl", "file": str(tmp_path / "ball.stl")}}},
-        "cfd": {"farfield_upstream": 1.0, "farfield_downstream": 1.5, "farfield_lateral": 1.0},
+        "cfd": mesh_keys(farfield_upstream=1.0, farfield_downstream=1.5, farfield_lateral=1.0),
     }
     mesh = generate_mesh(scenario, "draft")
     lower, upper = (np.array(mesh.info["farfield"][k]) for k in ("lower_m", "upper_m"))

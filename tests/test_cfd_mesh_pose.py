@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 import gmsh
@@ -10,6 +9,7 @@ import numpy as np
 import pytest
 
 from jettison.interface.shapes import revolution_from_scenario
+from jettison.scenario import load_scenario
 from jettison.services.cfd.mesh.checks import area_vectors, faceting_volume_bound
 from jettison.services.cfd.mesh.farfield import FarField
 from jettison.services.cfd.mesh.generate import generate_mesh
@@ -21,8 +21,7 @@ BOOSTER_CM = np.array([12.5, 1.30, 0.0])
 
 
 def load_standard() -> dict:
-    with STANDARD.open("rb") as handle:
-        return tomllib.load(handle)
+    return load_scenario(STANDARD)
 
 
 def quaternion_about(axis, degrees: float) -> np.ndarray:

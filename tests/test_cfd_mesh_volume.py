@@ -2,23 +2,30 @@
 
 from __future__ import annotations
 
-import tomllib
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from jettison.interface.shapes import revolution_from_scenario
+from jettison.scenario import load_scenario
 from jettison.services.cfd.mesh.checks import enclosed_volume, faceting_volume_bound
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_volumes
+from jettison.services.cfd.settings import MeshSettings
 
 STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
 
 
+def mesh_keys(**keys) -> dict:
+    """A [cfd] table as the scenario loader completes it: the mesh's declared defaults
+    (services/cfd/settings.py, MeshSettings) with the test's keys."""
+    return {**dataclasses.asdict(MeshSettings()), **keys}
+
+
 def load_standard() -> dict:
-    with STANDARD.open("rb") as handle:
-        return tomllib.load(handle)
+    return load_scenario(STANDARD)
 
 
 @pytest.fixture(scope="module", params=["draft", "coarse"])
@@ -88,8 +95,8 @@ def test_ogive_flare_and_step_profile_volume():
              "shape": {"kind": "revolution", "nose_world": [0.0, 0.0, 0.0],
                        "axis_world": [1.0, 0.0, 0.0], "segments": segments}}
     scenario = {"flow": {"mach": 1.6}, "bodies": {"rocket": table},
-                "cfd": {"symmetry": ["z"], "farfield_upstream": 1.0,
-                        "farfield_downstream": 1.0, "farfield_lateral": 1.5}}
+                "cfd": mesh_keys(symmetry=["z"], farfield_upstream=1.0, farfield_downstream=1.0,
+                                 farfield_lateral=1.5)}
     mesh = generate_mesh(scenario, "draft")
     lower, upper = (np.array(mesh.info["farfield"][k]) for k in ("lower_m", "upper_m"))
     shape = revolution_from_scenario(table["shape"], table["cm_world"])

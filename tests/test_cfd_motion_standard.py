@@ -8,12 +8,12 @@ mesh is used), and the old totals (the transfer to the regenerated mesh must kee
 them to round-off).
 """
 
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from jettison.scenario import load_scenario
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.motion.deform import RigidBlendDeformation
 from jettison.services.cfd.motion.moving_mesh import MovingMesh
@@ -27,7 +27,7 @@ DT = 1e-3  # s, the coupling step
 
 @pytest.fixture(scope="module")
 def scenario():
-    return tomllib.loads((ROOT / "config" / "standard.toml").read_text())
+    return load_scenario(ROOT / "config" / "standard.toml")
 
 
 def separation_poses(scenario, s):

@@ -84,6 +84,7 @@ def test_absent_keys_take_the_declared_defaults(tmp_path):
     ("steady_cache", '"yes"', "must be true or false"),
     ("symmetry", '["x"]', "'x' is not one of y, z"),
     ("symmetry", '["z", "z"]', "names a plane twice"),
+    ("farfield_lateral", "-1.0", "must be > 0"),
     ("dual_subiterationz", "3", "unknown key"),
 ])
 def test_bad_values_are_refused_naming_file_key_and_value(tmp_path, key, text, problem):

@@ -32,8 +32,8 @@ from jettison.settings.keys import at_least, non_negative, positive
 from .flux import FLUXES
 from .gradients import STENCILS
 from .limiters import LIMITERS
-from .mesh.farfield import SYMMETRY_AXES
 from .mesh.presets import PRESETS
+from .mesh.raw import SYMMETRY_AXES
 from .time.predictors import PREDICTORS
 
 # The ways the flow follows the bodies in one coupling step (coupled/flow.py, advance).
@@ -59,6 +59,11 @@ class MeshSettings:
         None, positive, unit="m", doc="far field behind the rearmost base (none: from L and M)")
     farfield_lateral: float | None = setting(
         None, positive, unit="m", doc="half-width of the box (none: the Mach cone's, with margin)")
+
+    @classmethod
+    def from_scenario(cls, scenario: dict) -> MeshSettings:
+        """From the [cfd] table of a loaded scenario (the mesh's part of it)."""
+        return from_table(cls, scenario["cfd"])
 
 
 @dataclass(frozen=True)

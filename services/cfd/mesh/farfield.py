@@ -38,14 +38,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..settings import MeshSettings
 from .bodies import PlacedBody
 from .errors import MeshInputError
+from .raw import SYMMETRY_AXES
 
 MACH_CONE_MARGIN = 1.1
 UPSTREAM_FRACTION = 0.1
 DOWNSTREAM_FRACTION = 0.25
 SUBSONIC_FRACTION = 2.0
-SYMMETRY_AXES = {"y": 1, "z": 2}
 REGROW_FRACTION = 0.8
 
 
@@ -128,12 +129,12 @@ def far_field_box(scenario: dict, bounds: np.ndarray, symmetry: tuple[str, ...])
     if np.linalg.norm(direction / np.linalg.norm(direction) - [1.0, 0.0, 0.0]) > 1e-9:
         raise MeshInputError(f"flow.direction_world = {direction.tolist()}: the far-field box "
                              "is aligned with x and needs the free stream along +x")
-    cfd = scenario.get("cfd", {})
+    keys = MeshSettings.from_scenario(scenario)
     length = float(bounds[1, 0] - bounds[0, 0])
     mach = float(flow.get("mach", 0.0))
-    upstream = _positive(cfd, "farfield_upstream", _default_upstream(length, mach))
-    downstream = _positive(cfd, "farfield_downstream", _default_downstream(length, mach))
-    lateral = _positive(cfd, "farfield_lateral", _default_lateral(length, downstream, mach))
+    upstream = _or(keys.farfield_upstream, _default_upstream(length, mach))
+    downstream = _or(keys.farfield_downstream, _default_downstream(length, mach))
+    lateral = _or(keys.farfield_lateral, _default_lateral(length, downstream, mach))
     lower = bounds[0] - [upstream, lateral, lateral]
     upper = bounds[1] + [downstream, lateral, lateral]
     for axis in symmetry:
@@ -156,14 +157,6 @@ def _default_lateral(length: float, downstream: float, mach: float) -> float:
     return MACH_CONE_MARGIN * (length + downstream) * np.tan(mach_angle)
 
 
-def _positive(table: dict, key: str, default: float) -> float:
-    value = table.get(key)
-    if value is None:  # absent, or declared without a value by the scenario loader
-        value = default
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise MeshInputError(f"cfd.{key} = {value!r} must be a number of metres") from None
-    if not value > 0.0:
-        raise MeshInputError(f"cfd.{key} = {value!r} must be > 0 m")
-    return value
+def _or(value: float | None, derived: float) -> float:
+    """The key's value, or the one derived from the geometry and Mach number where none."""
+    return derived if value is None else value

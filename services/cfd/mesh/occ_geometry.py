@@ -20,7 +20,8 @@ import numpy as np
 
 from .bodies import PlacedBody
 from .errors import MeshInputError
-from .farfield import SYMMETRY_AXES, FarField
+from .farfield import FarField
+from .raw import SYMMETRY_AXES
 from .stl import read_stl
 
 occ = gmsh.model.occ

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 PATCH_KINDS = ("wall", "farfield", "symmetry")
+# The planes a domain may be reduced by ([cfd] symmetry), and the axis each is normal to.
+SYMMETRY_AXES = {"y": 1, "z": 2}
 
 
 @dataclass(frozen=True)

@@ -17,9 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..settings import MeshSettings
 from .bodies import PlacedBody, revolution_world_axis
 from .errors import MeshInputError
-from .farfield import SYMMETRY_AXES
+from .raw import SYMMETRY_AXES
 
 POSITION_TOLERANCE = 1e-6  # m
 DIRECTION_TOLERANCE = 1e-9  # unit vector component
@@ -31,16 +32,7 @@ class SymmetryError(MeshInputError):
 
 def symmetry_planes(scenario: dict) -> tuple[str, ...]:
     """The validated `[cfd] symmetry` list, e.g. ("z",)."""
-    planes = scenario.get("cfd", {}).get("symmetry", [])
-    if isinstance(planes, str):
-        planes = [planes]
-    for plane in planes:
-        if plane not in SYMMETRY_AXES:
-            raise MeshInputError(f"cfd.symmetry = {planes!r}: {plane!r} is not one of "
-                                 f"{sorted(SYMMETRY_AXES)}")
-    if len(set(planes)) != len(planes):
-        raise MeshInputError(f"cfd.symmetry = {planes!r} names a plane twice")
-    return tuple(planes)
+    return MeshSettings.from_scenario(scenario).symmetry
 
 
 def bodies_in_domain(bodies: list[PlacedBody], planes: tuple[str, ...]
