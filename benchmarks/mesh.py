@@ -12,11 +12,11 @@ from __future__ import annotations
 import json
 import sys
 import time
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
+from jettison.scenario import load_scenario
 from jettison.services.cfd.mesh.generate import PRESETS, generate_mesh
 
 STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
@@ -35,8 +35,7 @@ def gap_edge_m(mesh) -> float:
 
 
 def main() -> None:
-    with STANDARD.open("rb") as handle:
-        scenario = tomllib.load(handle)
+    scenario = load_scenario(STANDARD)
     generate_mesh(scenario, "draft")  # JIT and gmsh warm-up, not timed
     presets = ["coarse", "medium"] + ([] if "--skip-fine" in sys.argv else ["fine"])
     result = {}

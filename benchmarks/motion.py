@@ -14,11 +14,11 @@ from __future__ import annotations
 import json
 import sys
 import time
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
+from jettison.scenario import load_scenario
 from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.motion.deform import RigidBlendDeformation
@@ -68,7 +68,7 @@ def timed(fn, repeat=3):
 
 def main(preset: str = "coarse") -> dict:
     root = Path(__file__).resolve().parents[1]
-    scenario = tomllib.loads((root / "config" / "standard.toml").read_text())
+    scenario = load_scenario(root / "config" / "standard.toml")
     raw = generate_mesh(scenario, preset)
     fv = build_fv_mesh(raw)
     print(f"mesh {preset}: {raw.tets.shape[0]} tets, {raw.nodes.shape[0]} nodes, {fv.n_faces} faces")
@@ -161,7 +161,7 @@ def remesh_count(preset: str, ds: float = 0.001) -> dict:
     from jettison.services.cfd.motion.watch import Decision
 
     root = Path(__file__).resolve().parents[1]
-    scenario = tomllib.loads((root / "config" / "standard.toml").read_text())
+    scenario = load_scenario(root / "config" / "standard.toml")
     moving = MovingMesh(lambda p, box: generate_mesh(scenario, preset, p, box), poses(motions(scenario, 0.0)))
     at, started = [], time.perf_counter()
     for n in range(1, int(round(1.0 / ds)) + 1):
