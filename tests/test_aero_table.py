@@ -205,3 +205,19 @@ def still_state(body, position_world) -> dict:
     from tools_runs import still_state as synthetic
 
     return synthetic(body, position_world)
+
+
+def test_table_path_is_relative_to_the_file_that_names_it(tmp_path):
+    """A file elsewhere that extends standard-aerotable.toml (a study's case) still finds
+    config/tables/standard-draft.npz, which the base names relative to itself."""
+    from jettison.interface.participant import RunContext
+    from jettison.scenario import load_scenario
+    from jettison.services.aero_table.provider import table_path
+
+    config = Path(__file__).parents[1] / "config"
+    case = tmp_path / "case.toml"
+    case.write_text(f'extends = "{config / "standard-aerotable.toml"}"\n[run]\nt_end = 0.01\n')
+    scenario = load_scenario(case)
+    run = RunContext(run_id="t", name="aero_table", scenario=scenario, t_start=0.0, t_end=0.01,
+                     dt=1e-3, stage=1, options=scenario["participants"]["aero_table"]["options"])
+    assert table_path(run) == config / "tables" / "standard-draft.npz"

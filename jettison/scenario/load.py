@@ -2,7 +2,9 @@
 
 `load_scenario(path)` returns the resolved scenario as a plain dict: every key
 present with its default, spring defaults merged into each spring, and the files it
-came from under `meta.files`. Every problem is a ScenarioError naming the file that
+came from under `meta.files` (base first) and the file that set each dotted key
+under `meta.origins` (so that a path in a key can be read relative to the file that
+wrote it). Every problem is a ScenarioError naming the file that
 set the offending key, the dotted key and the value, raised before anything runs.
 """
 
@@ -43,7 +45,7 @@ def load_scenario(path: str | Path) -> dict:
     checks.cross_check(scenario, lambda key: origin_of(key, origins, str(path)))
     checks.resolve_springs(scenario)
     scenario["participants"] = {n: p for n, p in scenario["participants"].items() if p["enabled"]}
-    scenario["meta"] = {"files": files}
+    scenario["meta"] = {"files": files, "origins": origins}
     return scenario
 
 

@@ -28,12 +28,18 @@ def table_path(run: RunContext) -> Path:
         raise ParticipantError("aero_table needs options.table = the table file")
     path = Path(name)
     if not path.is_absolute():
-        base = Path(run.scenario.get("meta", {}).get("files", ["."])[-1]).parent
-        path = base / path
+        path = Path(named_in(run.scenario, f"participants.{run.name}.options.table")).parent / path
     if not path.is_file():
         raise ParticipantError(f"aero table {path} does not exist: build it with "
                                "`jettison aero-table build`")
     return path
+
+
+def named_in(scenario: dict, key: str) -> str:
+    """The scenario file that set `key`: a file extending another (a study's case, say)
+    keeps the base's relative table path meaning what the base meant."""
+    meta = scenario.get("meta", {})
+    return meta.get("origins", {}).get(key) or meta.get("files", ["."])[-1]
 
 
 class AeroTableProvider(Participant):
