@@ -4,6 +4,9 @@
         rec.suffix, rec.message["t"], rec.message["position_world"]
 
 Works on a file whose writer died before finishing (the reader then scans it).
+Records that cannot be used are skipped and counted, never raised: bytes that do not
+decode, a message that does not fit its schema (messages.check), and what the recorder
+kept under rejected/<key> because the run refused it on arrival (a wrong sender, say).
 """
 
 from __future__ import annotations
@@ -18,8 +21,9 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata
 from mcap.stream_reader import StreamReader
 
-from . import topics
-from .codec import unpack
+from . import messages, topics
+
+REJECTED = "rejected/"  # the recorder keeps each message refused on arrival under rejected/<key>
 
 
 @dataclass(frozen=True)
@@ -73,23 +77,49 @@ def warn_damage(err: Exception) -> None:
           "read up to there", file=sys.stderr)
 
 
+def usable(suffix: str, data: bytes) -> tuple[dict | None, str]:
+    """(message, '') for a record a reader may use; (None, why) for one to skip."""
+    if suffix.startswith(REJECTED):
+        return None, "rejected on arrival"
+    try:
+        return messages.decode_checked(data, topics.schema_of(suffix)), ""
+    except messages.MessageError as err:
+        return None, str(err)
+
+
+def warn_skipped(path: str | Path, skipped: dict[str, int]) -> None:
+    if skipped:
+        print(f"warning: {path}: skipped {sum(skipped.values())} records that cannot be used "
+              f"(undecodable, not fitting their schema, or rejected on arrival): {skipped}",
+              file=sys.stderr)
+
+
 def read_messages(path: str | Path, topics_: Sequence[str] | None = None,
                   start_t: float | None = None, end_t: float | None = None,
-                  on_damage=None) -> Iterator[Record]:
+                  on_damage=None, skipped: dict[str, int] | None = None) -> Iterator[Record]:
     """Messages in log-time order; `topics_` are suffix patterns (`state/*`, `**`);
     start_t/end_t filter on the simulation time `t` of each message. A file whose
-    writer died is read up to its damaged tail (`on_damage(err)` is told)."""
+    writer died is read up to its damaged tail (`on_damage(err)` is told). Records that
+    cannot be used are skipped: counted by key in `skipped`, or, without it, reported
+    in a warning on stderr at the end."""
+    counts: dict[str, int] = {} if skipped is None else skipped
     with open(path, "rb") as f:
         for topic, msg in iter_records(f, on_damage):
             suffix = _suffix_of(topic)
-            if topics_ is not None and not any(topics.matches(p, suffix) for p in topics_):
+            key = suffix.removeprefix(REJECTED)
+            if topics_ is not None and not any(topics.matches(p, key) for p in topics_):
                 continue
-            message = unpack(msg.data)
+            message, _why = usable(suffix, msg.data)
+            if message is None:
+                counts[suffix] = counts.get(suffix, 0) + 1
+                continue
             t = message.get("t", 0.0)
             if (start_t is not None and t < start_t) or (end_t is not None and t > end_t):
                 continue
             yield Record(topic, suffix, msg.log_time, msg.publish_time, msg.sequence,
                          msg.data, message)
+    if skipped is None:
+        warn_skipped(path, counts)
 
 
 def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:

@@ -1,7 +1,15 @@
-"""Building and checking messages against their schemas."""
+"""Building and checking messages against their schemas.
+
+`make` builds a message body that fits its schema; `check` says what is wrong with a
+decoded message that arrived (header and fields: types, shapes, finite numbers, the
+schema its key carries); `decode_checked` decodes and checks in one go, raising
+MessageError with the reason. Every receiver runs `decode_checked` on what arrives,
+so that bytes nobody can read or a message of the wrong shape never reach a solver.
+"""
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -49,6 +57,79 @@ def stamp(body: dict, run_id: str, sender: str, step: int, t: float) -> dict:
     """Add the header fields to a message body; returns a new dict."""
     return {**body, "run_id": run_id, "sender": sender, "step": int(step), "t": float(t),
             "sent_ns": time.time_ns()}
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def field_problem(kind: str, value: Any) -> str | None:
+    """What is wrong with one field's value for its type (schemas.py), or None."""
+    if kind in _SHAPES:
+        if not isinstance(value, np.ndarray) or value.dtype != np.float64 or value.shape != _SHAPES[kind]:
+            return f"must be a float64 array of shape {_SHAPES[kind]}"
+        return None if np.all(np.isfinite(value)) else "must be finite"
+    if kind == "f64":
+        if not _is_number(value):
+            return "must be a number"
+        return None if math.isfinite(value) else "must be finite"
+    if kind == "array":
+        if not isinstance(value, np.ndarray):
+            return "must be an array"
+        finite = value.dtype.kind != "f" or np.all(np.isfinite(value))
+        return None if finite else "must be finite"
+    expected = {"i64": _is_int, "str": lambda v: isinstance(v, str),
+                "bool": lambda v: isinstance(v, bool), "map": lambda v: isinstance(v, dict),
+                "list": lambda v: isinstance(v, list)}.get(kind)
+    return None if expected is None or expected(value) else f"must be of type {kind}"
+
+
+def check(message: Any, expected_schema: str | None = None) -> str | None:
+    """What is wrong with a decoded message, or None: a map with the header and the fields
+    of its schema (no others), each of its type, numbers finite, and the schema its key
+    carries (`expected_schema`, topics.schema_of) where the key fixes one."""
+    if not isinstance(message, dict):
+        return f"not a map but {type(message).__name__}"
+    name = message.get("schema")
+    if name not in schemas.SCHEMAS:
+        return f"unknown schema {name!r}"
+    if expected_schema is not None and name != expected_schema:
+        return f"schema {name} where {expected_schema} is due"
+    schema = schemas.SCHEMAS[name]
+    fields = {**{k: t for k, (t, _) in schemas.HEADER.items()},
+              **{k: t for k, (t, _) in schema.fields.items()}}
+    missing = [f for f in fields if f not in message and f not in schema.optional]
+    unknown = [f for f in message if f not in fields]
+    if missing or unknown:
+        return f"{name}: missing fields {missing}, unknown fields {unknown}"
+    if message["version"] != schema.version:
+        return f"{name}: version {message['version']!r}, this reader knows {schema.version}"
+    for field, kind in fields.items():
+        if field in message and (problem := field_problem(kind, message[field])):
+            return f"{name}.{field} = {_short(message[field])}: {problem}"
+    return None
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    text = repr(value.tolist() if isinstance(value, np.ndarray) else value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def decode_checked(payload: bytes, expected_schema: str | None = None) -> dict:
+    """The decoded message; MessageError (with the reason) when the bytes are no message
+    or the message does not fit its schema."""
+    try:
+        message = decode(payload)
+    except Exception as err:  # msgpack and the array hook raise many types on garbage
+        raise MessageError(f"undecodable ({type(err).__name__}: {_short(str(err))})") from None
+    problem = check(message, expected_schema)
+    if problem:
+        raise MessageError(problem)
+    return message
 
 
 def encode(message: dict) -> bytes:

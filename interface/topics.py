@@ -94,6 +94,22 @@ def field(source: str, name: str) -> str:
     return f"field/{source}/{name}"
 
 
+# The schema each key carries (the table above); a key not listed may carry any known schema.
+SCHEMA_OF = (
+    (STEP, "jettison.StepCommand"), (STATUS, "jettison.RunStatus"),
+    ("participants/*/ready", "jettison.ParticipantReady"), ("participants/*/done", "jettison.StepDone"),
+    ("participants/*/leave", "jettison.ParticipantLeave"), ("state/*", "jettison.BodyState"),
+    ("loads/*", "jettison.BodyLoads"), ("springs/*", "jettison.SpringState"),
+    ("joints/*", "jettison.JointState"), ("clearance/*", "jettison.Clearance"),
+    ("events/*", "jettison.Event"), ("field/*/*", "jettison.Field"),
+)
+
+
+def schema_of(suffix_key: str) -> str | None:
+    """The schema a key must carry, or None where the table above does not fix one."""
+    return next((schema for pattern, schema in SCHEMA_OF if matches(pattern, suffix_key)), None)
+
+
 def matches(pattern: str, suffix_key: str) -> bool:
     """Zenoh-style match of a suffix against a pattern with `*` (one chunk) and `**`."""
     return _match(pattern.split("/"), suffix_key.split("/"))

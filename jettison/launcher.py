@@ -201,7 +201,7 @@ class Launcher:
         status = "failed" if error else "completed"
         mcap_path = self.run_dir / "run.mcap"
         summary = summary_mod.build(mcap_path, self.scenario, status, error, wall_s)
-        (self.run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+        (self.run_dir / "summary.json").write_text(summary_mod.to_json(summary))
         return RunResult(self.run_dir, status, error, summary)
 
 

@@ -5,12 +5,20 @@ bodies {NAME: {t, position, velocity, angular_velocity, yaw_deg}} where position
 velocity are the CM's relative to the reference body (the core where there is one,
 else the world) in that body's frame, angular_velocity the body rates (p, q, r) in
 rad/s in the body's own frame, all at the final time; min_clearance {"A-B":
-{value, t}}; recording {complete, messages}; timing {<participant>_s: wall time
-spent in its steps}; remeshes (the number of remesh events).
+{value, t}}; recording {complete, messages, skipped}; timing {<participant>_s: wall
+time spent in its steps}; remeshes (the number of remesh events).
+
+`steps` counts the steps every stepping participant finished (a failed step is not
+one). The file is strict JSON (`to_json`): a figure that is not finite (a run that
+blew up) is written as null, and `non_finite` lists the dotted keys where that was so.
+Times are given to 12 significant digits, so that t_end = 1.1 does not read
+1.0999999999999999 after 1100 additions of the step.
 """
 
 from __future__ import annotations
 
+import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -24,9 +32,9 @@ WORLD_STATE = {"position_world": np.zeros(3), "velocity_world": np.zeros(3),
 
 
 def _collect(mcap_path: Path) -> dict:
-    found = {"states": {}, "events": [], "clearance": {}, "steps": set(), "count": 0,
-             "compute_s": {}}
-    for rec in read_messages(mcap_path):
+    found = {"states": {}, "events": [], "clearance": {}, "done": {}, "count": 0,
+             "compute_s": {}, "skipped": {}}
+    for rec in read_messages(mcap_path, skipped=found["skipped"]):
         found["count"] += 1
         m, suffix = rec.message, rec.suffix
         if topics.matches("state/*", suffix):
@@ -37,17 +45,28 @@ def _collect(mcap_path: Path) -> dict:
             best = found["clearance"].get(m["pair"])
             if best is None or m["distance"] < best["value"]:
                 found["clearance"][m["pair"]] = {"value": m["distance"], "t": m["t"]}
-        elif suffix == topics.STEP:
-            found["steps"].add(m["step"])
         elif topics.matches("participants/*/done", suffix):
             name = suffix.split("/")[1]
             found["compute_s"][name] = found["compute_s"].get(name, 0.0) + m["compute_s"]
+            found["done"].setdefault(name, set()).add(m["step"])
     return found
+
+
+def steps_finished(done: dict[str, set[int]]) -> int:
+    """Steps (>= 0: the initial stage is -1) that every stepping participant reported done."""
+    if not done:
+        return 0
+    return len(set.intersection(*done.values()) - {-1})
+
+
+def tidy_time(t: float | None) -> float | None:
+    """t to 12 significant digits: the sum of n steps carries round-off in its last bits."""
+    return None if t is None or not math.isfinite(t) else float(f"{t:.12g}")
 
 
 def body_entry(state: dict, ref: dict) -> dict:
     rel = frames.relative_motion(ref, state)
-    return {"t": state["t"], "position": rel["position"].tolist(),
+    return {"t": tidy_time(state["t"]), "position": rel["position"].tolist(),
             "velocity": rel["velocity"].tolist(),
             "angular_velocity": np.asarray(state["angular_velocity_body"]).tolist(),
             "yaw_deg": rel["yaw_deg"]}
@@ -56,7 +75,7 @@ def body_entry(state: dict, ref: dict) -> dict:
 def build(mcap_path: Path, scenario: dict, status: str, error: str, wall_s: float) -> dict:
     out = {"scenario": scenario["run"]["name"], "status": status, "error": error,
            "t_end": None, "steps": 0, "wall_time_s": wall_s, "events": [], "bodies": {},
-           "min_clearance": {}, "recording": {"complete": False, "messages": 0}}
+           "min_clearance": {}, "recording": {"complete": False, "messages": 0, "skipped": {}}}
     if not mcap_path.exists():
         out["error"] = error or "no recording was written"
         return out
@@ -66,11 +85,12 @@ def build(mcap_path: Path, scenario: dict, status: str, error: str, wall_s: floa
     if ref_name:
         ref = found["states"].get(ref_name) or fixed_reference(scenario["bodies"][ref_name])
     out["bodies"] = {n: body_entry(s, ref) for n, s in sorted(found["states"].items())}
-    out["t_end"] = max((s["t"] for s in found["states"].values()), default=None)
-    out["steps"] = len([n for n in found["steps"] if n >= 0])  # the initial stage is -1
+    out["t_end"] = tidy_time(max((s["t"] for s in found["states"].values()), default=None))
+    out["steps"] = steps_finished(found["done"])
     out["events"] = sorted(found["events"], key=lambda e: e["t"])
     out["min_clearance"] = found["clearance"]
-    out["recording"] = {"complete": is_complete(mcap_path), "messages": found["count"]}
+    out["recording"] = {"complete": is_complete(mcap_path), "messages": found["count"],
+                        "skipped": found["skipped"]}
     # Wall time inside each participant's steps; the rest of the run is start-up and the bus.
     out["timing"] = {f"{name}_s": round(v, 3) for name, v in sorted(found["compute_s"].items())}
     out["remeshes"] = sum(1 for e in found["events"] if e["kind"] == "remesh")
@@ -81,3 +101,24 @@ def fixed_reference(body: dict) -> dict:
     """A reference body that publishes no state stays where the scenario put it."""
     return {**WORLD_STATE, "position_world": np.asarray(body["cm_world"], float),
             "orientation_wxyz": np.asarray(body["orientation_wxyz"], float)}
+
+
+def to_json(summary: dict) -> str:
+    """summary.json's text: strict JSON, every non-finite number null and named in
+    `non_finite` (json.dumps would write bare NaN, which no JSON reader accepts)."""
+    bad: list[str] = []
+    clean = _finite_or_null(summary, "", bad)
+    if bad:
+        clean["non_finite"] = bad
+    return json.dumps(clean, indent=2, allow_nan=False)
+
+
+def _finite_or_null(value, path: str, bad: list[str]):
+    if isinstance(value, dict):
+        return {k: _finite_or_null(v, f"{path}.{k}" if path else str(k), bad) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite_or_null(v, f"{path}[{i}]", bad) for i, v in enumerate(value)]
+    if isinstance(value, float | np.floating) and not math.isfinite(value):
+        bad.append(path)
+        return None
+    return value.item() if isinstance(value, np.generic) else value

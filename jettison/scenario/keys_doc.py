@@ -19,7 +19,8 @@ Every table and key a scenario file may hold, generated from the declarations
 (`jettison/scenario/schema.py` and each service's `settings.py`) by
 `python -m jettison.scenario.keys_doc`; a test fails when this file and the
 declarations differ. Units are SI; `none` as a default means "absent": the key's
-doc says what is used then. `<name>` stands for a name you choose.
+doc says what is used then. `<name>` stands for a name you choose. Every number
+must be finite (TOML's `inf` and `nan` are refused) unless its row says otherwise.
 
 """
 

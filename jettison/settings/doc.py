@@ -66,6 +66,8 @@ def _allowed(key: Key) -> str:
     if key.choices:
         return ", ".join(f'`"{c}"`' if isinstance(c, str) else f"`{c}`" for c in key.choices)
     words = [_check_words(check) for check in key.checks]
+    if key.type in ("float", "floats", "matrix") and not key.finite:
+        words.append("inf and nan allowed")
     return "; ".join(w for w in words if w)
 
 

@@ -74,7 +74,9 @@ def nonzero_vector(value: Any) -> str | None:
 class Key:
     """One key: its type ('float', 'int', 'str', 'bool', 'floats', 'strs', 'matrix', 'table',
     'tables'), default (REQUIRED for none), the names it may take (`choices`, empty: any),
-    checks, unit (SI), a one-line doc, and for `tables` the spec of each element."""
+    checks, unit (SI), a one-line doc, for `tables` the spec of each element, and whether
+    its numbers must be finite (every float, floats and matrix key unless it says not:
+    TOML's inf and nan are numbers that no physics should start from)."""
 
     type: str
     default: Any = REQUIRED
@@ -83,6 +85,7 @@ class Key:
     element: Any = None  # spec of each element of a list of tables
     choices: tuple = ()
     unit: str = ""
+    finite: bool = True
 
     def problem(self, value: Any) -> str | None:
         """What is wrong with a value of the right type, or None."""

@@ -25,9 +25,10 @@ _LIST_TYPES = {float: "floats", str: "strs"}
 
 
 def setting(default: Any = REQUIRED, *checks: Check, doc: str = "", unit: str = "",
-            choices: tuple = ()) -> Any:
-    """A dataclass field that declares one scenario key."""
-    meta = {"checks": tuple(checks), "doc": doc, "unit": unit, "choices": tuple(choices)}
+            choices: tuple = (), finite: bool = True) -> Any:
+    """A dataclass field that declares one scenario key (numbers finite unless `finite=False`)."""
+    meta = {"checks": tuple(checks), "doc": doc, "unit": unit, "choices": tuple(choices),
+            "finite": finite}
     if default is REQUIRED:
         return dataclasses.field(metadata={"setting": meta})
     if isinstance(default, list | tuple):
@@ -55,7 +56,7 @@ def declared_keys(cls: type) -> dict[str, Key]:
         if isinstance(default, tuple):
             default = list(default)
         keys[f.name] = Key(_key_type(hints[f.name]), default, meta["checks"], meta["doc"],
-                           choices=meta["choices"], unit=meta["unit"])
+                           choices=meta["choices"], unit=meta["unit"], finite=meta["finite"])
     return keys
 
 

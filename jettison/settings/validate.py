@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from .keys import REQUIRED, Context, Key, NamedTables, ScenarioError, Table, Variant
@@ -68,10 +69,29 @@ def validate_key(name: str, value: Any, spec: Key, ctx: Context) -> Any:
             raise ctx.error(name, None, "is required" + (f" ({spec.doc})" if spec.doc else ""))
         return _copy_default(spec.default)
     value = coerce(name, value, spec, ctx)
-    problem = None if value is None else spec.problem(value)
+    problem = None if value is None else (non_finite(value, spec) or spec.problem(value))
     if problem:
         raise ctx.error(name, value, problem)
     return value
+
+
+NUMERIC = ("float", "floats", "matrix")
+
+
+def non_finite(value: Any, spec: Key) -> str | None:
+    """The problem of an inf or nan where the key wants finite numbers (naming the entry of
+    a list or matrix), or None; checked before the key's own checks, which assume numbers."""
+    if spec.type not in NUMERIC or not spec.finite:
+        return None
+    if spec.type == "float":
+        return None if math.isfinite(value) else "must be finite"
+    rows = value if spec.type == "matrix" else [value]
+    for i, row in enumerate(rows):
+        for j, x in enumerate(row):
+            if not math.isfinite(x):
+                where = f"[{i}][{j}]" if spec.type == "matrix" else f"[{j}]"
+                return f"must be finite ({where} is {x})"
+    return None
 
 
 def _copy_default(default: Any) -> Any:

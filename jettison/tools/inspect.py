@@ -4,7 +4,9 @@ Topics with message counts and schemas, the wall-clock and simulated time spans,
 the participants (from their ready and leave messages), the scenario, the events,
 and two completeness checks: the MCAP summary and footer exist (the recorder
 finished the file), and the recorder's `completeness` metadata record (messages
-the coordinator counted as published that never reached the recorder).
+the coordinator counted as published that never reached the recorder). Records that
+cannot be used (undecodable, not fitting their schema, or refused on arrival and kept
+under rejected/<key>) are counted under `skipped` and do not make the file whole.
 """
 
 from __future__ import annotations
@@ -12,8 +14,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from jettison.interface import codec, topics
-from jettison.interface.mcap_reader import is_complete
+from jettison.interface import topics
+from jettison.interface.mcap_reader import is_complete, usable
 
 from .progress import Progress
 from .runfile import check_readable, iter_raw, read_metadata, split_key, total_messages
@@ -25,7 +27,7 @@ DECODED = ("coord/step", "coord/status", "participants/*/ready", "participants/*
 def _blank_report(path: Path) -> dict:
     return {"file": str(path), "run_ids": [], "topics": {}, "messages": 0, "damaged_tail": None,
             "log_time_ns": None, "sim_time_s": None, "participants": {}, "events": [],
-            "final_status": None}
+            "final_status": None, "skipped": {}}
 
 
 def _note_participant(report: dict, suffix: str, message: dict) -> None:
@@ -52,6 +54,20 @@ def _note_decoded(report: dict, suffix: str, message: dict, span: list) -> None:
                                  "name": message["name"], "source": suffix.split("/", 1)[1]})
 
 
+def _note_record(report: dict, topic: dict, rec, span: list) -> None:
+    """Check every record (a record that cannot be used is counted, not shown) and note
+    what the report shows: a topic's schema, the decoded topics."""
+    decoded = any(topics.matches(p, rec.suffix) for p in DECODED)
+    message, _why = usable(rec.suffix, rec.data)
+    if message is None:
+        report["skipped"][rec.suffix] = report["skipped"].get(rec.suffix, 0) + 1
+        topic["schema"] = topic["schema"] or "(unusable)"
+        return
+    topic["schema"] = topic["schema"] or message["schema"]
+    if decoded:
+        _note_decoded(report, rec.suffix, message, span)
+
+
 def scan(path: str | Path, show_progress: bool = False) -> dict:
     """Everything `inspect` shows, as a dict (also what `--json` prints)."""
     path = check_readable(path)
@@ -65,11 +81,7 @@ def scan(path: str | Path, show_progress: bool = False) -> dict:
         topic["messages"] += 1
         log_span[0] = rec.log_time_ns if log_span[0] is None else min(log_span[0], rec.log_time_ns)
         log_span[1] = rec.log_time_ns if log_span[1] is None else max(log_span[1], rec.log_time_ns)
-        if topic["schema"] is None or any(topics.matches(p, rec.suffix) for p in DECODED):
-            message = codec.unpack(rec.data)
-            topic["schema"] = message.get("schema", "")
-            if any(topics.matches(p, rec.suffix) for p in DECODED):
-                _note_decoded(report, rec.suffix, message, span)
+        _note_record(report, topic, rec, span)
         progress.update(n)
     progress.close()
     report["messages"] = sum(t["messages"] for t in report["topics"].values())
@@ -99,7 +111,8 @@ def _file_checks(path: Path) -> dict:
 def is_whole(report: dict) -> bool:
     """Finished file, and the recorder received every message counted as published."""
     c = report["completeness"]
-    return bool(report["complete"] and c and c["expected_known"] and not c["missing"])
+    return bool(report["complete"] and c and c["expected_known"] and not c["missing"]
+                and not report["skipped"])
 
 
 def format_report(report: dict) -> str:
@@ -108,6 +121,10 @@ def format_report(report: dict) -> str:
     lines.append(f"run id      {', '.join(report['run_ids']) or '-'}")
     lines += _span_lines(report)
     lines.append(f"complete    {_completeness_text(report)}")
+    if report["skipped"]:
+        lost = ", ".join(f"{k}: {n}" for k, n in sorted(report["skipped"].items()))
+        lines.append(f"skipped     {sum(report['skipped'].values())} records that cannot be used "
+                     f"(undecodable, not fitting their schema, or rejected on arrival): {lost}")
     lines.append(f"\nparticipants ({len(report['participants'])})")
     for name, p in sorted(report["participants"].items()):
         role = "observer" if p["observer"] else f"stage {p['stage']}"

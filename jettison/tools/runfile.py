@@ -13,8 +13,8 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 
-from jettison.interface import codec, topics
-from jettison.interface.mcap_reader import iter_records, read_metadata, warn_damage
+from jettison.interface import topics
+from jettison.interface.mcap_reader import iter_records, read_metadata, usable, warn_damage, warn_skipped
 
 
 class RunFileError(ValueError):
@@ -84,10 +84,20 @@ def iter_raw(path: str | Path, suffix_patterns: Sequence[str] | None = None,
 
 
 def iter_decoded(path: str | Path, suffix_patterns: Sequence[str] | None = None,
-                 on_damage=warn_damage) -> Iterator[tuple[str, dict]]:
-    """(suffix, decoded message) in log-time order, also from a file cut short."""
+                 on_damage=warn_damage, skipped: dict[str, int] | None = None
+                 ) -> Iterator[tuple[str, dict]]:
+    """(suffix, decoded message) in log-time order, also from a file cut short. Records
+    that cannot be used (mcap_reader.usable) are skipped and counted in `skipped`, or,
+    without it, reported in a warning on stderr at the end."""
+    counts: dict[str, int] = {} if skipped is None else skipped
     for rec in iter_raw(path, suffix_patterns, on_damage):
-        yield rec.suffix, codec.unpack(rec.data)
+        message, _why = usable(rec.suffix, rec.data)
+        if message is None:
+            counts[rec.suffix] = counts.get(rec.suffix, 0) + 1
+            continue
+        yield rec.suffix, message
+    if skipped is None:
+        warn_skipped(path, counts)
 
 
 def read_scenario(path: str | Path) -> dict:
