@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import CfdInputError
 from ..euler.gas import free_stream_from_flow
-from ..euler.loads import integrate_loads, wall_pressure
+from ..euler.loads import integrate_loads, loaded_bodies, wall_pressure
 from ..euler.residual import SpatialOperator
 from ..mesh.finite_volume import SYMMETRY, WALL
 from ..motion.moving_mesh import MovingMesh, Poses
@@ -167,10 +167,11 @@ class CoupledFlow:
 
     # -- outputs
     def loads(self, cm_world: dict[str, np.ndarray]) -> dict[str, dict[str, list[float]]]:
-        """Whole-body loads (mirrors included) of every body with wall faces, about the
+        """Whole-body loads (mirrors included) of every body with wall faces or left out as
+        a mirror image (euler/loads.py), about the
         given CMs (world, m): {body: {"force": N, "moment": N m}}, world frame."""
-        walls = {p.body for p in self.mesh.patches if p.kind == "wall"}
-        points = {b: np.asarray(x, float) for b, x in cm_world.items() if b in walls}
+        loaded = loaded_bodies(self.mesh)
+        points = {b: np.asarray(x, float) for b, x in cm_world.items() if b in loaded}
         pressure = wall_pressure(self.mesh, self.op.face_flux)
         return integrate_loads(self.mesh, pressure, self.free_stream.pressure, points)
 

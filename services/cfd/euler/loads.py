@@ -6,8 +6,13 @@ balance. With n_f out of the fluid (into the body) and gauge pressure p_f - p_re
   F = sum_f (p_f - p_ref) A_f n_f,   M = sum_f (x_f - x_cm) × (p_f - p_ref) A_f n_f,
 world frame. A closed body in uniform pressure gets zero either way; the gauge form
 avoids cancellation and makes an open cut on a symmetry plane contribute nothing.
-On a half (or quarter) domain the mirrored faces are added: a mirror S about the plane
-maps x -> S x and dF -> S dF, so the whole body's load follows from the face sums.
+On a half (or quarter) domain a body cut by a symmetry plane gets its mirrored faces
+added: a mirror S about the plane maps x -> S x and dF -> S dF, so the whole body's
+load follows from the face sums. Only the planes that cut the body count
+(mesh.cut_planes): a body wholly on one side of a plane is meshed whole. A body the
+domain leaves out (mesh.images) is the mirror image of a meshed one: its faces are
+that body's whole faces, mirrored (replaced, not added), and its moment is taken about
+its own CM.
 """
 
 from __future__ import annotations
@@ -25,15 +30,38 @@ def wall_pressure(mesh: FVMesh, face_flux: np.ndarray) -> np.ndarray:
     return np.einsum("fx,fx->f", face_flux[:, 1:4], mesh.face_normal) / mesh.face_area
 
 
+def _flip(plane: str) -> np.ndarray:
+    if plane not in _AXES:
+        raise CfdInputError(f"symmetry plane {plane!r} is unknown; use 'x', 'y' or 'z'")
+    flip = np.ones(3)
+    flip[_AXES[plane]] = -1.0
+    return flip
+
+
 def _mirrored(points: np.ndarray, forces: np.ndarray, planes: tuple[str, ...]):
+    """The faces and their mirror images about each plane (a half cut by it is restored)."""
     for plane in planes:
-        if plane not in _AXES:
-            raise CfdInputError(f"symmetry plane {plane!r} is unknown; use 'x', 'y' or 'z'")
-        flip = np.ones(3)
-        flip[_AXES[plane]] = -1.0
+        flip = _flip(plane)
         points = np.vstack([points, points * flip])
         forces = np.vstack([forces, forces * flip])
     return points, forces
+
+
+def whole_body_faces(mesh: FVMesh, pressure: np.ndarray, p_ref: float, body: str):
+    """(x, dF): face centroids (m) and gauge pressure forces (N) of the whole body, world."""
+    image = mesh.images.get(body)
+    meshed = image.meshed if image is not None else body
+    faces = _body_wall_faces(mesh, meshed)
+    dF = ((pressure[faces] - p_ref) * mesh.face_area[faces])[:, None] * mesh.face_normal[faces]
+    x, dF = _mirrored(mesh.face_centroid[faces], dF, mesh.cut_planes.get(meshed, mesh.symmetry_planes))
+    for plane in image.planes if image is not None else ():
+        x, dF = x * _flip(plane), dF * _flip(plane)
+    return x, dF
+
+
+def loaded_bodies(mesh: FVMesh) -> set[str]:
+    """The bodies whose loads the mesh gives: those with walls and their mirror images."""
+    return {p.body for p in mesh.patches if p.kind == "wall"} | set(mesh.images)
 
 
 def integrate_loads(mesh: FVMesh, pressure: np.ndarray, p_ref: float,
@@ -41,13 +69,12 @@ def integrate_loads(mesh: FVMesh, pressure: np.ndarray, p_ref: float,
     """{body: {"force": [N], "moment": [N m]}} of the whole body (mirrors included).
 
     pressure: (F,) Pa per face (only wall faces are read); moment_points_world: body ->
-    the point the moment is taken about (its CM), m, world.
+    the point the moment is taken about (its CM), m, world; a body may be a wall's or a
+    mirror image's (loaded_bodies).
     """
     loads = {}
     for body, point in moment_points_world.items():
-        faces = _body_wall_faces(mesh, body)
-        dF = ((pressure[faces] - p_ref) * mesh.face_area[faces])[:, None] * mesh.face_normal[faces]
-        x, dF = _mirrored(mesh.face_centroid[faces], dF, mesh.symmetry_planes)
+        x, dF = whole_body_faces(mesh, pressure, p_ref, body)
         force = dF.sum(axis=0)
         moment = np.cross(x - np.asarray(point, float), dF).sum(axis=0)
         loads[body] = {"force": force.tolist(), "moment": moment.tolist()}

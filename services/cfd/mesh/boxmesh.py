@@ -111,4 +111,4 @@ def carve(raw: RawMesh, remove: np.ndarray, patch: Patch) -> RawMesh:
     renumber[used] = np.arange(used.size)
     return RawMesh(nodes=raw.nodes[used], tets=renumber[tets], boundary_faces=renumber[boundary],
                    boundary_patch=patch_id, patches=[*raw.patches, patch],
-                   symmetry_planes=raw.symmetry_planes)
+                   symmetry_planes=raw.symmetry_planes, cut_planes=raw.cut_planes, images=raw.images)

@@ -15,12 +15,12 @@ All of this is vectorised numpy: a sort of face keys (mesh/topology.py), no Pyth
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import CfdInputError
-from .raw import PATCH_KINDS, Patch, RawMesh
+from .raw import PATCH_KINDS, MirrorImage, Patch, RawMesh
 from .topology import OUTWARD_FACES, face_keys
 
 # Boundary kinds in the face-kind array (interior faces are -1).
@@ -48,6 +48,8 @@ class FVMesh:
     patches: list[Patch]
     symmetry_planes: tuple[str, ...]
     raw_tet: np.ndarray  # (M,) int64, the RawMesh tet of each cell
+    cut_planes: dict[str, tuple[str, ...]] = field(default_factory=dict)  # as RawMesh's
+    images: dict[str, MirrorImage] = field(default_factory=dict)  # as RawMesh's
 
     @property
     def n_cells(self) -> int:
@@ -159,4 +161,5 @@ def build_fv_mesh(raw: RawMesh, order_along: np.ndarray | None = None) -> FVMesh
         face_centroid=face_centroid, face_kind=kind, face_patch=patch, n_interior=n_interior,
         cell_faces=cell_faces, cell_face_sign=sign, cell_neighbours=other,
         patches=list(raw.patches), symmetry_planes=tuple(raw.symmetry_planes), raw_tet=raw_tet,
+        cut_planes=dict(raw.cut_planes), images=dict(raw.images),
     )

@@ -62,7 +62,7 @@ def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = N
     bodies = placed_bodies(scenario, poses)
     with gmsh_model("jettison_fluid", _gmsh_options(sizes)):
         box = _far_field(scenario, bodies, planes, enclose)
-        meshed, mirror_of = bodies_in_domain(bodies, planes)
+        meshed, cut_planes, images = bodies_in_domain(bodies, planes)
         _check_inside(meshed, box, planes)
         _check_apart(bodies)
         solids = [body_solid(body) for body in meshed]
@@ -82,10 +82,11 @@ def generate_mesh(scenario: dict, preset: str = "coarse", poses: dict | None = N
     info = quality_summary(nodes, tets)
     info.update(preset=preset, sizes=dict(sizes), generation_s=time.perf_counter() - started,
                 farfield=box.as_info(),
-                mirror_of=mirror_of, bodies=[body.name for body in meshed])
+                mirror_of={name: image.meshed for name, image in images.items()},
+                bodies=[body.name for body in meshed])
     return RawMesh(nodes=nodes, tets=tets, boundary_faces=faces,
                    boundary_patch=surface_patch[owner].astype(np.int32), patches=patches,
-                   symmetry_planes=planes, info=info)
+                   symmetry_planes=planes, info=info, cut_planes=cut_planes, images=images)
 
 
 def preset_sizes(preset: str) -> dict:

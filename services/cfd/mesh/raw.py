@@ -28,6 +28,15 @@ class Patch:
     body: str | None = None
 
 
+@dataclass(frozen=True)
+class MirrorImage:
+    """A body a reduced domain leaves out: the mirror image about `planes` of the body
+    `meshed` (whole, its own cut halves restored), so its loads are the mirrored ones."""
+
+    meshed: str
+    planes: tuple[str, ...]
+
+
 @dataclass
 class RawMesh:
     nodes: np.ndarray  # (N, 3) float64, m, world frame
@@ -37,6 +46,10 @@ class RawMesh:
     patches: list[Patch]
     symmetry_planes: tuple[str, ...] = ()  # e.g. ("z",): the domain is the half z >= 0
     info: dict = field(default_factory=dict)  # preset, sizes, generation time, ...
+    # body -> the symmetry planes that cut its wall (the half on the other side is the
+    # mirror of the meshed one); a body not named here is cut by every symmetry plane.
+    cut_planes: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    images: dict[str, MirrorImage] = field(default_factory=dict)  # left-out body -> its image
 
     def patch_index(self, name: str) -> int:
         for i, patch in enumerate(self.patches):

@@ -8,9 +8,11 @@ M x (M negates the plane's coordinate). Each body must therefore either
   whose CM is on the plane, whose rotation commutes with M (R = M R M) and whose
   solid's bounding box is symmetric (checked later, in `occ_geometry`); or
 - have a mirror partner: the same profile, nose and axis mirrored, the one wholly in
-  the kept half meshed, the other dropped (its loads are the mirror of its partner's;
-  `RawMesh.info["mirror_of"]` names the pairs).
-Anything else is refused with `SymmetryError`.
+  the kept half meshed, the other dropped (its loads are the mirror of its partner's:
+  `RawMesh.images`).
+Anything else is refused with `SymmetryError`. A body is mirrored only about the planes
+that cut it (`RawMesh.cut_planes`): a booster beside a y plane is meshed whole on its
+side, and mirroring it about y as well would add its own image to its load.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import numpy as np
 from ..settings import MeshSettings
 from .bodies import PlacedBody, revolution_world_axis
 from .errors import MeshInputError
-from .raw import SYMMETRY_AXES
+from .raw import SYMMETRY_AXES, MirrorImage
 
 POSITION_TOLERANCE = 1e-6  # m
 DIRECTION_TOLERANCE = 1e-9  # unit vector component
@@ -36,15 +38,18 @@ def symmetry_planes(scenario: dict) -> tuple[str, ...]:
 
 
 def bodies_in_domain(bodies: list[PlacedBody], planes: tuple[str, ...]
-                     ) -> tuple[list[PlacedBody], dict[str, str]]:
-    """Bodies that the (reduced) domain holds, and {dropped body: its mirror partner}."""
-    mirror_of: dict[str, str] = {}
+                     ) -> tuple[list[PlacedBody], dict[str, tuple[str, ...]], dict[str, MirrorImage]]:
+    """Bodies that the (reduced) domain holds, the planes that cut each of them, and
+    {dropped body: the mirror image it is of a kept body}."""
+    cut = {body.name: () for body in bodies}
+    partner_of: dict[str, tuple[str, str]] = {}  # dropped -> (partner, plane)
     for plane in planes:
         axis = SYMMETRY_AXES[plane]
         kept = []
         for body in bodies:
             if _on_plane(body, axis):
                 kept.append(body)
+                cut[body.name] += (plane,)
                 continue
             partner = _mirror_partner(body, bodies, axis)
             if partner is None:
@@ -52,9 +57,21 @@ def bodies_in_domain(bodies: list[PlacedBody], planes: tuple[str, ...]
             if _side(body, axis) > 0:
                 kept.append(body)
             else:
-                mirror_of[body.name] = partner.name
+                partner_of[body.name] = (partner.name, plane)
         bodies = kept
-    return bodies, mirror_of
+    names = {body.name for body in bodies}
+    images = {name: _image(name, partner_of) for name in partner_of}
+    return bodies, {name: cut[name] for name in names}, images
+
+
+def _image(name: str, partner_of: dict[str, tuple[str, str]]) -> MirrorImage:
+    """Follow a dropped body's partners (a quarter domain drops a body in two steps)
+    to the kept one, collecting the planes."""
+    planes: tuple[str, ...] = ()
+    while name in partner_of:
+        name, plane = partner_of[name]
+        planes += (plane,)
+    return MirrorImage(meshed=name, planes=planes)
 
 
 def _on_plane(body: PlacedBody, axis: int) -> bool:

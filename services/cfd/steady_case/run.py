@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from ..euler.gas import free_stream_from_flow
-from ..euler.loads import integrate_loads, wall_pressure
+from ..euler.loads import integrate_loads, loaded_bodies, wall_pressure
 from ..euler.residual import SpatialOperator
 from ..mesh.finite_volume import build_fv_mesh
 from ..mesh.presets import PRESETS
@@ -23,10 +23,10 @@ from ..time.steady import SteadySolver
 
 
 def body_moment_points(scenario: dict, mesh) -> dict[str, np.ndarray]:
-    """CM (world, m) of every scenario body that has wall faces in the mesh."""
-    walls = {p.body for p in mesh.patches if p.kind == "wall"}
+    """CM (world, m) of every scenario body whose loads the mesh gives (walls, images)."""
+    loaded = loaded_bodies(mesh)
     return {name: np.asarray(body["cm_world"], float)
-            for name, body in scenario.get("bodies", {}).items() if name in walls}
+            for name, body in scenario.get("bodies", {}).items() if name in loaded}
 
 
 def solve_steady_on_mesh(scenario: dict, raw_mesh, progress=print) -> dict:
