@@ -237,3 +237,186 @@ def test_a_run_without_fields_says_so(falling_report):
     """Absence is handled: no field figures, a note saying there were no field/* messages."""
     assert not any(name.startswith("field_") for name in falling_report.figures)
     assert any("no field/* messages" in n for n in falling_report.notes)
+
+
+# --- The verdict first --------------------------------------------------------------------
+
+def test_verdict_equals_summary_json(standard_history, tmp_path):
+    """Reference: summary.json, which jettison.summary builds from the same MCAP by its own
+    pass (the last state message per body). The verdict's ΔX, ΔY, ΔVy, yaw and r per
+    booster equal it to rounding (1e-12), its minimum clearance is summary's smallest
+    min_clearance (value and time exact; both pairs named, the case being mirror-symmetric),
+    and nothing touched. The page shows the
+    verdict before the runs and the events, with those numbers."""
+    import json
+
+    from jettison.tools.report.verdict import verdict
+
+    summary = json.loads((short_standard_run().parent / "summary.json").read_text())
+    v = verdict(standard_history)
+    assert set(v.bodies) == {"booster_left", "booster_right"}
+    for body, figures in v.bodies.items():
+        s = summary["bodies"][body]
+        expected = {"dX": s["position"][0], "dY": s["position"][1], "dVy": s["velocity"][1],
+                    "yaw_deg": s["yaw_deg"], "r": s["angular_velocity"][2]}
+        for key, value in expected.items():
+            assert figures[key] == pytest.approx(value, rel=1e-12, abs=1e-12), (body, key)
+    best = min(c["value"] for c in summary["min_clearance"].values())
+    tied = sorted(p for p, c in summary["min_clearance"].items() if c["value"] - best <= 1e-9)
+    assert len(tied) == 2  # the no-air case is mirror-symmetric: both boosters equally close
+    assert v.min_clearance.pair == ", ".join(tied) and v.min_clearance.value_m == best
+    assert v.min_clearance.t == summary["min_clearance"][tied[0]]["t"]
+    assert not v.recontact and v.contacts == []
+    assert v.t_end == pytest.approx(summary["t_end"], abs=1e-12)
+    report = make_report(short_standard_run(), out=tmp_path)
+    text = report.html.read_text(encoding="utf-8")
+    assert text.index("id=\"verdict-table\"") < text.index("<h2>Runs</h2>") < text.index("<h2>Events")
+    assert f"{v.bodies['booster_right']['dVy']:.4f}" in text and "no re-contact" in text
+
+
+def test_where_the_minimum_clearance_lies():
+    """Analytic case: two cylinders r = 1, length 10 along x, A at the origin, B 3 m
+    above in y and yawed by θ = 0.1 rad about its CM, so that its nose rim comes
+    closest: distance 2 − 5 sin θ − cos θ = 0.5058 m, at station 0 of B and, on A,
+    below B's nose rim corner: x = 5 − 5 cos θ + sin θ = 0.1248 m. Dense sampling then
+    local refinement: the distance to 0.1 mm (the recorded clearance's own accuracy),
+    the stations to 5 mm."""
+    from jettison.tools.report.closest import closest_points
+
+    def body(cm):
+        return {"cm_world": cm, "orientation_wxyz": [1, 0, 0, 0], "shape": {
+            "kind": "revolution", "nose_world": [cm[0] - 5.0, cm[1], 0.0], "axis_world": [1, 0, 0],
+            "segments": [{"kind": "cone", "length": 1e-9, "radius_start": 1.0, "radius_end": 1.0},
+                         {"kind": "cylinder", "length": 10.0, "radius": 1.0}]}}
+
+    theta = 0.1
+    scenario = {"bodies": {"A": body([5.0, 0.0, 0.0]), "B": body([5.0, 3.0, 0.0])}}
+    poses = {"A": ([5.0, 0.0, 0.0], [1, 0, 0, 0]),
+             "B": ([5.0, 3.0, 0.0], [np.cos(theta / 2), 0, 0, np.sin(theta / 2)])}
+    found = closest_points(scenario, ("A", "B"), poses)
+    assert found.distance_m == pytest.approx(2 - 5 * np.sin(theta) - np.cos(theta), abs=1e-4)
+    assert found.on_b.station_m == pytest.approx(0.0, abs=5e-3)
+    assert found.on_a.station_m == pytest.approx(5 - 5 * np.cos(theta) + np.sin(theta), abs=5e-3)
+    assert "B 0.00 m aft of its nose" in found.describe()
+
+
+def test_where_agrees_with_the_recorded_clearance(standard_history):
+    """Second method: at the step of the standard case's minimum clearance, the dense
+    search's distance equals the recorded clearance (the bus's own refined search,
+    accurate to 0.1 mm) to 0.1 mm, and its two points are that far apart."""
+    from jettison.tools.report.verdict import verdict
+
+    m = verdict(standard_history).min_clearance
+    assert m.where is not None
+    assert m.where.distance_m == pytest.approx(m.value_m, abs=1e-4)
+    gap = np.linalg.norm(m.where.on_a.point_world - m.where.on_b.point_world)
+    assert gap == pytest.approx(m.value_m, abs=1e-4)
+
+
+def _two_synthetic_runs(tmp_path):
+    """Two runs of a body `b` beside a fixed body `a`: the second drifts 0.5 m further in
+    x and its clearance dips below 0 (a re-contact) at step 2; remesh events repeat."""
+    scenario = {"run": {"name": "synthetic", "reference_body": None}, "safety": {"min_clearance": 0.02},
+                "bodies": {"a": {"cm_world": [0, 0, 0], "orientation_wxyz": [1, 0, 0, 0]},
+                           "b": {"cm_world": [0, 0, 0], "orientation_wxyz": [1, 0, 0, 0]}}}
+    paths = []
+    for k, (shift, distances) in enumerate(((0.0, (0.2, 0.1, 0.05)), (0.5, (0.2, 0.1, -0.01)))):
+        msgs = []
+        for n in range(3):
+            t = 0.1 * (n + 1)
+            msgs.append(("state/b", "jettison.BodyState", n, t, still_state("b", [t + shift, 1.0, 0])))
+            msgs.append(("clearance/a-b", "jettison.Clearance", n, t,
+                         {"pair": "a-b", "distance": distances[n]}))
+            msgs.append(("events/cfd", "jettison.Event", n, t, {
+                "kind": "remesh", "name": "cfd", "event_t": t, "bodies": [], "detail": {}}))
+        folder = tmp_path / f"run{k}"
+        folder.mkdir()
+        paths.append(write_run(folder / "run.mcap", {**scenario, "run": {
+            "name": f"case{k}", "reference_body": None}}, msgs))
+    return paths
+
+
+def test_compare_verdicts_side_by_side_with_differences(tmp_path):
+    """Two synthetic runs: the second's ΔX is 0.5 m larger (its states say so), it
+    touches (clearance −0.01 m at t = 0.3 s: re-contact yes, the [safety] margin not
+    met); the table's differences are the second minus the first; three remeshes are
+    one events row with count 3 and the span 0.1 – 0.3 s; a summary.json uncertainty
+    band is shown as given."""
+    import json
+
+    from jettison.tools.report.page import grouped_events
+    from jettison.tools.report.verdict import verdict_rows
+
+    first, second = _two_synthetic_runs(tmp_path)
+    (second.parent / "summary.json").write_text(json.dumps(
+        {"uncertainty": {"preset": "coarse", "b": {"dVy": [1.8, 1.95]}}}))
+    report = make_report(first, compare=[second], out=tmp_path / "out")
+    v0, v1 = report.verdicts
+    assert (v0.recontact, v1.recontact) == (False, True)
+    assert v1.contacts[0]["t"] == pytest.approx(0.3) and v1.contacts[0]["pair"] == "a-b"
+    assert (v0.safe_margin, v1.safe_margin) == (True, False)
+    assert v0.min_clearance.where is None  # bodies without shapes: not known
+    rows = {r.label: r for r in verdict_rows([v0, v1])}
+    assert rows["b ΔX [m]"].differences()[0] == pytest.approx(0.5, abs=1e-12)
+    assert rows["minimum clearance [m]"].differences()[0] == pytest.approx(-0.06, abs=1e-12)
+    assert rows["uncertainty: b / dVy"].cells == ["–", "[1.8, 1.95]"]
+    assert rows["  where"].cells == ["not known", "not known"]
+    groups = grouped_events(load_history(first).events)
+    assert [(g["kind"], g["count"], g["t_first"], g["t_last"]) for g in groups] == \
+        [("remesh", 3, pytest.approx(0.1), pytest.approx(0.3))]
+    text = report.html.read_text(encoding="utf-8")
+    assert "RE-CONTACT" in text and "case1 − case0" in text and text.count(">remesh<") == 2
+
+
+def test_round_off_panels_are_said_not_plotted():
+    """A panel spanning less than 1e-9 of the figure's largest value (ΔZ of 1e-16 m beside
+    ΔX of metres) goes into the note with its values; a small but real signal (1e-3 m)
+    stays; a figure of zeros keeps only its note and draws no PNG."""
+    from jettison.tools.report.figures import Figure, Panel, Series, drop_round_off
+
+    t = np.linspace(0, 1, 50)
+    noise = 1e-16 * np.sin(37 * t)
+
+    def fig(*ys):
+        return Figure("f", "f", [Panel(f"y{k} [m]", [Series("s", t, y, 0)]) for k, y in enumerate(ys)])
+
+    out = drop_round_off(fig(3.0 * t, 1e-3 * t, noise))
+    assert [p.ylabel for p in out.panels] == ["y0 [m]", "y1 [m]"]
+    assert "y2 [m]: 0 to round-off" in out.note and "not plotted" in out.note
+    offset = drop_round_off(fig(3.0 * t, 2.0 + noise))
+    assert [p.ylabel for p in offset.panels] == ["y0 [m]"] and "y1 [m]: 2 to round-off" in offset.note
+    empty = drop_round_off(fig(0 * t, 0 * t))
+    assert empty.panels == [] and png_bytes(empty, 1) is None and "identically 0" in empty.note
+
+
+def test_standard_case_delta_z_is_round_off(standard_report):
+    """The no-air standard case is planar (the boosters move in x-y): ΔZ, ΔVz, ΔAz and
+    the rates p, q are zero to round-off, said in the notes; ΔX, ΔY and r are drawn."""
+    history = load_history(short_standard_run())
+    figures = {f.name: f for f in all_figures([history])[0]}
+    position = figures["relative_position"]
+    assert [p.ylabel for p in position.panels] == ["ΔX [m]", "ΔY [m]"] and "ΔZ [m]" in position.note
+    assert [p.ylabel for p in figures["body_rates"].panels] == ["r [rad/s]"]
+
+
+def test_pressure_fields_in_cp_with_a_diverging_map(tmp_path):
+    """Cp = (p − p∞) / q∞ with q∞ = γ p∞ M² / 2 (the ideal-gas identity, independent of
+    the solver's ρ and |V|): the figure's values are the recorded pressures in Cp to
+    1e-12; the colour map is diverging, and the view is zoomed on the body (its outline
+    with a margin), not the whole slice."""
+    path, points = _synthetic_with_loads_and_fields(tmp_path / "synthetic.mcap")
+    run = load_history(path)
+    flow = {"mach": 2.0, "pressure": 2.0e4, "temperature": 250.0, "gamma": 1.4, "gas_constant": 287.0}
+    run.scenario = {**run.scenario, "flow": flow, "bodies": {"b": {
+        "cm_world": [0.0, 0.0, 0.0], "orientation_wxyz": [1.0, 0.0, 0.0, 0.0], "shape": {
+            "kind": "revolution", "nose_world": [0.0, 0.5, 0.0], "axis_world": [1.0, 0.0, 0.0],
+            "segments": [{"kind": "cylinder", "length": 1.0, "radius": 0.1}]}}}}
+    by_name = {f.name: f for f in all_figures([run])[0]}
+    panel = by_name["field_0_cfd_surface"].panels[0]
+    q_inf = 0.5 * 1.4 * 2.0e4 * 2.0**2
+    np.testing.assert_allclose(panel.series[0].values, (np.array([1e4, 2e4, 3e4, 4e4]) - 2e4) / q_inf,
+                               rtol=1e-12)
+    assert panel.diverging and panel.colorbar.startswith("Cp")
+    x0, x1, y0, y1 = panel.limits  # the body at the last state (x = 0.3 .. 1.3, y = 0.4 .. 0.6)
+    assert x0 < 0.3 < 1.3 < x1 and y0 < 0.4 < 0.6 < y1 and (x1 - x0) < 1.6
+    assert png_bytes(by_name["field_0_cfd_surface"], 1)[:4] == b"\x89PNG"

@@ -1,7 +1,8 @@
 """`jettison report RUN.mcap [--compare OTHER.mcap ...] [--out DIR]`.
 
 Writes into DIR (default: a `report/` folder beside RUN.mcap) one PNG per figure,
-`report.html` (self-contained: the figures embedded as data URIs) and one CSV of
+`report.html` (self-contained: the verdict first (verdict.py), then the figures
+embedded as data URIs) and one CSV of
 time histories per run (`histories.csv` for RUN, `histories-<label>.csv` for each
 compared run). matplotlib is imported only when the command runs.
 """
@@ -19,6 +20,7 @@ class ReportResult:
     out_dir: Path
     html: Path
     figures: dict[str, Path] = field(default_factory=dict)  # figure name -> PNG
+    verdicts: list = field(default_factory=list)  # verdict.Verdict per run
     csv: list[Path] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
@@ -53,6 +55,7 @@ def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Pat
     from .page import build_page
     from .render import png_bytes
     from .table import write_csv
+    from .verdict import verdict
 
     paths = [Path(mcap), *map(Path, compare)]
     runs = [load_history(p, show_progress=show_progress) for p in paths]
@@ -66,12 +69,15 @@ def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Pat
     progress, drawn = Progress("figures", len(figures), show_progress), []
     for k, figure in enumerate(figures, start=1):
         png = png_bytes(figure, len(runs))
-        result.figures[figure.name] = out_dir / f"{figure.name}.png"
-        result.figures[figure.name].write_bytes(png)
+        if png is not None:  # None: nothing but round-off to plot, the page says so
+            result.figures[figure.name] = out_dir / f"{figure.name}.png"
+            result.figures[figure.name].write_bytes(png)
         drawn.append((figure, png))
         progress.update(k)
     progress.close()
-    page = build_page(runs, drawn, result.notes, csv_names, [recording_state(p) for p in paths])
+    result.verdicts = [verdict(r) for r in runs]
+    page = build_page(runs, result.verdicts, drawn, result.notes, csv_names,
+                      [recording_state(p) for p in paths])
     result.html.write_text(page, encoding="utf-8")
     return result
 

@@ -9,7 +9,10 @@ looks for
   - optionally triangles: an integer array whose name contains "tri", shape (m, 3),
     indices into the points, to draw a surface rather than dots.
 `kind` is `surface_pressure` (points on the bodies) or `slice` (points in a plane);
-both are drawn in the world x-y plane.
+both are drawn in the world x-y plane, in the pressure coefficient
+    Cp = (p - p_inf) / (0.5 rho_inf |V_inf|^2)
+where the run's scenario has a [flow] table (its free stream: services/cfd/euler/gas.py
+free_stream_from_flow), else in Pa.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ class PressureField:
     xy: np.ndarray  # (n, 2) m, world x and y
     pressure: np.ndarray  # (n,) Pa
     triangles: np.ndarray | None  # (m, 3) indices into xy
+    z: np.ndarray | None = None  # (n,) m, world z of 3D points (the drawing order)
 
 
 def _find(arrays: dict, words: tuple[str, ...]) -> str | None:
@@ -56,7 +60,32 @@ def pressure_field(message: dict) -> PressureField:
     if triangles is not None and (triangles.ndim != 2 or triangles.shape[1] != 3):
         raise FieldDataError(f"{where}: {tri_key} has shape {triangles.shape}, expected (m, 3)")
     return PressureField(message["source"], message["name"], message["kind"], float(message["t"]),
-                         points[:, :2].astype(float), pressure.astype(float), triangles)
+                         points[:, :2].astype(float), pressure.astype(float), triangles,
+                         points[:, 2].astype(float) if points.shape[1] == 3 else None)
+
+
+@dataclass(frozen=True)
+class Dynamic:
+    """The free stream's static and dynamic pressure, Pa."""
+
+    p_inf: float
+    q_inf: float
+
+    def cp(self, pressure: np.ndarray) -> np.ndarray:
+        return (np.asarray(pressure, float) - self.p_inf) / self.q_inf
+
+
+def free_stream_pressures(scenario: dict) -> Dynamic | None:
+    """p_inf and q_inf = rho_inf |V_inf|^2 / 2 of the scenario's [flow]; None without a
+    [flow] table or with the air at rest (no Cp then: the figures stay in Pa)."""
+    flow = scenario.get("flow")
+    if not flow:
+        return None
+    from jettison.services.cfd.euler.gas import free_stream_from_flow
+
+    free = free_stream_from_flow(flow)
+    q_inf = 0.5 * free.density * float(np.dot(free.velocity_world, free.velocity_world))
+    return Dynamic(free.pressure, q_inf) if q_inf > 0.0 else None
 
 
 def latest_fields(messages: list[dict]) -> list[dict]:

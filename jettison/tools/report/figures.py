@@ -14,11 +14,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .fields import FieldDataError, latest_fields, pressure_field
+from .fields import FieldDataError, PressureField, free_stream_pressures, latest_fields, pressure_field
 from .histories import RunHistory
 from .outline import planform
 
 AXES = ("x", "y", "z")
+ROUND_OFF = 1e-9  # a panel whose values span less than this x the figure's largest is noise
+ZOOM_MARGIN = 0.15  # field figures: the bodies' extent plus this fraction on each side
 
 
 @dataclass
@@ -40,6 +42,9 @@ class Panel:
     kind: str = "line"  # line | outline (equal axes) | scatter (coloured by `values`)
     events: list[tuple[float, str, int]] = field(default_factory=list)  # (t, text, run)
     colorbar: str = ""
+    diverging: bool = False  # scatter: a diverging colour map centred on 0 (Cp)
+    limits: tuple[float, float, float, float] | None = None  # x0, x1, y0, y1 (zoom)
+    outlines: list[np.ndarray] = field(default_factory=list)  # scatter: bodies drawn grey
 
 
 @dataclass
@@ -161,6 +166,51 @@ def final_positions(runs):
                   [panel])
 
 
+def _row_near(run: RunHistory, t: float) -> int | None:
+    return int(np.nanargmin(np.abs(run.t - t))) if len(run.t) else None
+
+
+def body_rings(run: RunHistory, t: float) -> list[np.ndarray]:
+    """The bodies' outlines (k, 2), world x-y, at the row nearest t."""
+    i = _row_near(run, t)
+    rings = []
+    for body, table in run.scenario.get("bodies", {}).items():
+        shape = table.get("shape") or {}
+        if shape.get("kind") != "revolution" or i is None:
+            continue
+        if body in run.bodies:
+            x, q = run.bodies[body].position_world[i], run.bodies[body].orientation_wxyz[i]
+        else:
+            x, q = table["cm_world"], table["orientation_wxyz"]
+        if not np.isnan(x).any():
+            rings.append(planform(shape, table["cm_world"], x, q))
+    return rings
+
+
+def extent(rings: list[np.ndarray]) -> tuple[float, float, float, float] | None:
+    """x0, x1, y0, y1 around the outlines, ZOOM_MARGIN of their size on each side."""
+    if not rings:
+        return None
+    xy = np.vstack(rings)
+    (x0, y0), (x1, y1) = xy.min(axis=0), xy.max(axis=0)
+    pad = ZOOM_MARGIN * max(x1 - x0, y1 - y0)
+    return x0 - pad, x1 + pad, y0 - pad, y1 + pad
+
+
+def _field_series(run: RunHistory, i: int, f: PressureField) -> tuple[Series, str, bool]:
+    """The field's points coloured by Cp (or Pa without a free stream); triangles drawn
+    from low to high z, so that seen along z the upper surface covers the lower."""
+    free = free_stream_pressures(run.scenario)
+    values = f.pressure if free is None else free.cp(f.pressure)
+    triangles = f.triangles
+    if triangles is not None and f.z is not None:
+        triangles = triangles[np.argsort(f.z[triangles].mean(axis=1), kind="stable")]
+    label = "pressure [Pa]" if free is None else "Cp = (p − p∞) / q∞"
+    series = Series(f"{run.label}: {f.source}/{f.name}", f.xy[:, 0], f.xy[:, 1], i,
+                    values=values, triangles=triangles)
+    return series, label, free is not None
+
+
 def field_figures(runs) -> tuple[list[Figure], list[str]]:
     """One figure per pressure field (its last message) of each run, and the problems met."""
     figures, problems = [], []
@@ -171,13 +221,51 @@ def field_figures(runs) -> tuple[list[Figure], list[str]]:
             except FieldDataError as err:
                 problems.append(f"{run.label}: {err}")
                 continue
-            series = Series(f"{run.label}: {f.source}/{f.name}", f.xy[:, 0], f.xy[:, 1], i,
-                            values=f.pressure, triangles=f.triangles)
+            series, label, is_cp = _field_series(run, i, f)
+            rings = body_rings(run, f.t)
             panel = Panel("y_world [m]", [series], xlabel="x_world [m]", kind="scatter",
-                          colorbar="pressure [Pa]")
+                          colorbar=label, diverging=is_cp, limits=extent(rings),
+                          outlines=rings if f.kind == "slice" else [])
             title = f"{f.kind.replace('_', ' ')}: {f.source}/{f.name} at t = {f.t:.4f} s ({run.label})"
-            figures.append(Figure(_slug(f"field_{i}_{f.source}_{f.name}"), title, [panel]))
+            note = "" if is_cp else "In Pa: the scenario has no free stream ([flow]) to make Cp of."
+            figures.append(Figure(_slug(f"field_{i}_{f.source}_{f.name}"), title, [panel], note))
     return figures, problems
+
+
+def _span(panel: Panel) -> tuple[float, float, float]:
+    """min, max and largest |value| of every finite value the panel plots."""
+    finite = [s.y[np.isfinite(s.y)] for s in panel.series]
+    values = np.concatenate(finite) if finite else np.zeros(0)
+    if not len(values):
+        return np.nan, np.nan, 0.0
+    return float(values.min()), float(values.max()), float(np.abs(values).max())
+
+
+def _round_off_text(name: str, lo: float, hi: float, scale: float) -> str:
+    if lo == hi == 0.0:
+        return f"{name}: identically 0, not plotted."
+    level = 0.5 * (lo + hi)
+    what = "0" if abs(level) <= hi - lo else f"{level:.6g}"
+    return (f"{name}: {what} to round-off (values from {lo:.2g} to {hi:.2g}, a span below "
+            f"{ROUND_OFF:g} of the figure's largest value {scale:.3g}), not plotted.")
+
+
+def drop_round_off(figure: Figure) -> Figure:
+    """Line panels whose values span less than ROUND_OFF x the figure's largest |value|
+    (e.g. ΔZ of a symmetric run at 1e-16 m beside ΔX of metres) are said in the note
+    instead of plotted; a figure left with no panel keeps only its note."""
+    spans = [_span(p) for p in figure.panels]
+    scale = max((a for _lo, _hi, a in spans), default=0.0)
+    kept, said = [], []
+    for panel, (lo, hi, _a) in zip(figure.panels, spans, strict=True):
+        if panel.kind != "line" or not np.isfinite(lo) or hi - lo > ROUND_OFF * scale:
+            kept.append(panel)
+            continue
+        said.append(_round_off_text(panel.ylabel, lo, hi, scale))
+    if not said:
+        return figure
+    note = " ".join(([figure.note] if figure.note else []) + said)
+    return Figure(figure.name, figure.title, kept, note)
 
 
 def _slug(text: str) -> str:
@@ -196,7 +284,7 @@ def all_figures(runs: list[RunHistory]) -> tuple[list[Figure], list[str]]:
         if fig is None:
             notes.append(f"{make.__name__}: no data in these runs")
         else:
-            figures.append(fig)
+            figures.append(drop_round_off(fig))
     fields, problems = field_figures(runs)
     if not fields and not problems:
         notes.append("pressure fields: no field/* messages in these runs")

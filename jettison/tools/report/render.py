@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import io
 
+import numpy as np
+
 from .figures import Figure, Panel, Series
 
 LINE_STYLES = ("-", "--", ":", "-.")
@@ -41,14 +43,30 @@ def _draw_events(ax, panel: Panel, n_runs: int, label_them: bool) -> None:
             note.set_in_layout(False)
 
 
+def _colour_scale(panel: Panel, values) -> dict:
+    """Cp: a diverging map centred on 0 (white = free-stream pressure), limits symmetric."""
+    if not panel.diverging:
+        return {"cmap": "viridis"}
+    finite = np.abs(values[np.isfinite(values)])
+    top = float(finite.max()) if len(finite) and finite.max() > 0 else 1.0
+    return {"cmap": "RdBu_r", "vmin": -top, "vmax": top}
+
+
 def _draw_scatter(plt, fig, ax, panel: Panel) -> None:
     s = panel.series[0]
+    colours = _colour_scale(panel, np.asarray(s.values, float))
     if s.triangles is not None:
-        art = ax.tripcolor(s.x, s.y, s.triangles, s.values, shading="gouraud", cmap="viridis")
+        art = ax.tripcolor(s.x, s.y, s.triangles, s.values, shading="gouraud", **colours)
     else:
-        art = ax.scatter(s.x, s.y, c=s.values, s=4, cmap="viridis")
+        art = ax.scatter(s.x, s.y, c=s.values, s=4, **colours)
     fig.colorbar(art, ax=ax, label=panel.colorbar)
+    for ring in panel.outlines:  # the bodies cut by a slice
+        ax.fill(ring[:, 0], ring[:, 1], color="0.8", edgecolor="0.4", linewidth=0.5)
     ax.set_aspect("equal")
+    if panel.limits is not None:
+        x0, x1, y0, y1 = panel.limits
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
 
 
 def _draw_panel(plt, fig, ax, panel: Panel, n_runs: int, first: bool) -> None:
@@ -67,7 +85,10 @@ def _draw_panel(plt, fig, ax, panel: Panel, n_runs: int, first: bool) -> None:
     ax.grid(True, linewidth=0.3)
 
 
-def png_bytes(figure: Figure, n_runs: int) -> bytes:
+def png_bytes(figure: Figure, n_runs: int) -> bytes | None:
+    """The figure as PNG; None when it has no panel left (its note says why)."""
+    if not figure.panels:
+        return None
     plt = _pyplot()
     heights = [PANEL_HEIGHT_IN * (1.6 if p.kind != "line" else 1.0) for p in figure.panels]
     fig, axes = plt.subplots(len(figure.panels), 1, figsize=(WIDTH_IN, sum(heights) + 0.6),
