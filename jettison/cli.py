@@ -72,6 +72,8 @@ COMMANDS = {
     "replay": "jettison.tools.replay:add_cli",
     "report": "jettison.tools.report:add_cli",
     "export-foxglove": "jettison.tools.foxglove:add_cli",
+    "sweep": "jettison.study.cli:add_sweep",
+    "montecarlo": "jettison.study.cli:add_montecarlo",
 }
 
 

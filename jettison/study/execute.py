@@ -1,0 +1,153 @@
+"""Running a study's cases: a local pool of slots, or a Dask cluster.
+
+Each case is `jettison run CASE.toml --out CASE_DIR --quiet` in its own process: the
+launcher and its services (coordinator, recorder, solvers) as one run always is,
+each case with its own run directory and summary.json. The case's processes get
+NUMBA_NUM_THREADS and the BLAS/OpenMP thread variables set to the case's share of
+the cores, so that N cases at once do not oversubscribe the machine.
+
+Locally, N slots run N cases at once (default: cores ÷ threads per case). With
+`--dask ADDRESS`, every case is a task on a Dask distributed cluster: it runs where
+the task lands, all its processes on that worker's host, so that its Zenoh traffic
+stays on that host's loopback; the task returns the case's summary to the client.
+A case that fails is recorded with its error; it never stops the others.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+THREAD_VARIABLES = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                    "MKL_NUM_THREADS", "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS",
+                    "NUMEXPR_NUM_THREADS")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One case to run: plain values, so that it pickles to a Dask worker."""
+
+    case: str
+    scenario: str  # the case's scenario file
+    run_dir: str
+    no_aero: bool
+    threads: int
+
+
+def available_cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def slots_and_threads(jobs: int | None, threads: int | None) -> tuple[int, int]:
+    """N slots of T threads: given one, the other shares the cores; given neither, one
+    thread per case and as many slots as cores."""
+    cores = available_cores()
+    if jobs is None:
+        threads = threads or 1
+        return max(1, cores // threads), threads
+    return jobs, threads or max(1, cores // jobs)
+
+
+def thread_environment(threads: int) -> dict[str, str]:
+    return {**os.environ, **{name: str(threads) for name in THREAD_VARIABLES}}
+
+
+def run_case(task: Task) -> dict:
+    """Run one case; never raises. Returns {case, status, error, summary, host, wall_s}."""
+    started = time.monotonic()
+    run_dir = Path(task.run_dir)
+    command = [sys.executable, "-m", "jettison", "run", task.scenario, "--out", str(run_dir), "--quiet"]
+    if task.no_aero:
+        command.append("--no-aero")
+    log = run_dir / "jettison-run.log"
+    error = ""
+    try:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "summary.json").unlink(missing_ok=True)  # a past attempt's must not answer
+        with open(log, "wb") as out:
+            code = subprocess.run(command, stdout=out, stderr=subprocess.STDOUT,
+                                  env=thread_environment(task.threads), cwd=run_dir).returncode
+        if code != 0:
+            error = f"jettison run exited with {code}: {_last_line(log)}"
+    except OSError as err:
+        error = f"could not run the case: {err}"
+    summary = _read_summary(run_dir / "summary.json")
+    status = summary.get("status", "failed") if summary else "failed"
+    if summary and summary.get("error"):
+        error = summary["error"]
+    if status == "completed":
+        error = ""
+    elif not error:
+        error = "the run left no summary.json"
+    return {"case": task.case, "status": status, "error": error, "summary": summary,
+            "host": socket.gethostname(), "wall_s": round(time.monotonic() - started, 3)}
+
+
+def _read_summary(path: Path) -> dict | None:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def _last_line(path: Path) -> str:
+    try:
+        lines = [ln for ln in path.read_text(errors="replace").splitlines() if ln.strip()]
+    except OSError:
+        return ""
+    return lines[-1] if lines else ""
+
+
+def run_local(tasks: list[Task], slots: int) -> Iterator[dict]:
+    """Each case's record as it finishes, `slots` cases at a time."""
+    with ThreadPoolExecutor(max_workers=max(1, slots), thread_name_prefix="case") as pool:
+        futures = [pool.submit(run_case, t) for t in tasks]
+        for future in as_completed(futures):
+            yield future.result()
+
+
+def run_dask(tasks: list[Task], address: str) -> Iterator[dict]:
+    """Each case's record as it finishes on the Dask cluster at `address`.
+
+    A worker runs as many cases at once as it has threads (`dask worker --nthreads N`):
+    give it its cores ÷ threads per case."""
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise ValueError("--dask needs Dask distributed: pip install 'jettison[cluster]'") from None
+    with Client(address) as client:
+        by_key = {}
+        futures = []
+        for task in tasks:
+            future = client.submit(run_case, task, key=f"jettison-case-{task.case}-{time.time_ns()}",
+                                   pure=False)
+            by_key[future.key] = task
+            futures.append(future)
+        for future in dask_completed(futures):
+            yield _dask_result(future, by_key[future.key])
+
+
+def _dask_result(future, task: Task) -> dict:
+    try:
+        return future.result()
+    except Exception as err:  # a worker lost with its case: record it, keep going
+        return {"case": task.case, "status": "failed", "error": f"on the Dask cluster: {err!r}",
+                "summary": None, "host": "", "wall_s": 0.0}
+
+
+def runner(dask: str | None, slots: int) -> Callable[[list[Task]], Iterator[dict]]:
+    if dask:
+        return lambda tasks: run_dask(tasks, dask)
+    return lambda tasks: run_local(tasks, slots)
