@@ -18,9 +18,15 @@ def request(name: str, observer: bool) -> bytes:
 
 
 def read_request(query: zenoh.Query) -> tuple[str, bool]:
-    """(name, observer) of a join query; a query without payload asks for nobody."""
-    request = messages.decode(query.payload.to_bytes()) if query.payload else {}
-    return request.get("name", ""), bool(request.get("observer", False))
+    """(name, observer) of a join query; a query without payload, or with one that is no
+    join request, asks for nobody (and is refused)."""
+    try:
+        request = messages.decode(query.payload.to_bytes()) if query.payload else {}
+    except Exception:  # garbage bytes: msgpack raises many types
+        return "", False
+    if not isinstance(request, dict) or not isinstance(request.get("name", ""), str):
+        return "", False
+    return request.get("name", ""), request.get("observer") is True
 
 
 def welcome(scenario: dict, name: str, run_id: str, sender: str) -> bytes:

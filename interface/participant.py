@@ -101,7 +101,7 @@ class Participant:
     """Base class of every solver in a run. Override what you need."""
 
     reads: tuple[str, ...] = ()  # topic suffix patterns, e.g. "state/*"
-    writes: tuple[str, ...] = ()  # informational: shown in the roster, not enforced
+    writes: tuple[str, ...] = ()  # what it may publish: others refuse what it publishes elsewhere
     observer: bool = False
     software: str = ""  # name and version, for the roster (default: the class name)
     # Observers that must see the last messages (the recorder) linger after the end.
@@ -121,7 +121,12 @@ class Participant:
         return {}
 
     def on_sample(self, suffix: str, payload: bytes) -> None:
-        """Observers only: every message matching `reads`, as it arrives (msgpack bytes)."""
+        """Observers only: every message matching `reads`, as it arrives (msgpack bytes),
+        once it has passed the checks on arrival (its schema, its sender's right)."""
+
+    def on_rejected(self, suffix: str, payload: bytes, reason: str) -> None:
+        """Observers only: a message matching `reads` that failed the checks on arrival, its
+        bytes as received (the recorder keeps them); the run has been told (events/bus)."""
 
     def settled(self) -> bool:
         """While lingering: True once nothing more is expected."""

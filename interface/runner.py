@@ -15,6 +15,15 @@ samples off the queue, one per phase of the run:
   coordinator or a final status ends the wait;
 - `_linger`: after the end, for an observer that asked for it (`linger_s`), the samples
   still in flight.
+
+Every message is checked on arrival (`_vet`) before anything uses it: it must decode,
+fit the schema its key carries (messages.decode_checked), and come from a sender that
+may write its key (writers.py, from the roster in the coordinator's status). A message
+that fails is not used: an observer gets it through `on_rejected` (the recorder keeps
+its bytes), an `events/bus` "rejected" event names its key, sender and reason, and the
+runner goes on; the coordinator then fails the run or not (`[run] on_bad_message`).
+A message from a sender that the roster does not name yet waits for the next status
+(at most HOLD_S), as the status and the message travel apart.
 """
 
 from __future__ import annotations
@@ -31,7 +40,7 @@ from dataclasses import dataclass
 
 import zenoh
 
-from . import join, messages, topics, transport
+from . import join, messages, topics, transport, writers
 from .participant import JOIN_TIMEOUT_S, Inputs, Participant, ParticipantError, RunContext
 
 log = logging.getLogger("jettison.participant")
@@ -47,6 +56,7 @@ NEVER = -2  # the step of a key not received yet: before the initial stage (-1)
 INPUT_GRACE_S = 30.0
 LEAVE_HEAD_START_S = 0.3  # s between a failing leave and dropping the liveliness token
 LINGER_POLL_S = 0.05  # settled() may turn true with time alone (a quiet bus): poll
+HOLD_S = 2.0  # a message from a sender no status has named is refused after this long (statuses: 0.5 s)
 
 
 class Kind(enum.Enum):
@@ -64,6 +74,7 @@ class Sample:
     kind: Kind
     suffix: str  # the key after jettison/<run_id>/
     payload: bytes | None  # None for COORDINATOR_LOST, which is no message
+    arrived_s: float = 0.0  # time.monotonic() at arrival: how long it has been held
 
 
 def kind_of(suffix: str) -> Kind:
@@ -128,14 +139,17 @@ class ParticipantRunner:
         self.publishers: dict[str, zenoh.Publisher] = {}
         self.published_in_step: dict[str, int] = {}  # suffix -> messages, for StepDone
         self._publish_lock = threading.Lock()  # RunContext.publish may be called from any thread
-        self._handlers: dict[Kind, Callable[[Sample], dict | None]] = {
+        self.rights = writers.WriteRights()  # from the coordinator's status
+        self.held: list[tuple[Sample, dict]] = []  # senders the roster does not name yet
+        self.now = (-1, 0.0)  # (step, t) of the last step command: when a rejection happened
+        self._handlers: dict[Kind, Callable[[Sample, dict], dict | None]] = {
             Kind.STEP: self._on_step, Kind.STATUS: self._on_status, Kind.READY: self._on_ready,
             Kind.INPUT: self._on_input, Kind.COORDINATOR_LOST: self._on_coordinator_lost}
 
     # -- Zenoh callbacks: they only enqueue.
     def _on_data(self, sample: zenoh.Sample) -> None:
         suffix = topics.suffix(self.run_id, str(sample.key_expr))
-        self.samples.put(Sample(kind_of(suffix), suffix, sample.payload.to_bytes()))
+        self.samples.put(Sample(kind_of(suffix), suffix, sample.payload.to_bytes(), time.monotonic()))
 
     def _on_alive(self, sample: zenoh.Sample) -> None:
         if sample.kind == zenoh.SampleKind.DELETE:
@@ -192,6 +206,7 @@ class ParticipantRunner:
             self._leave_with_error(err)
             raise
         finally:
+            self._refuse_held(older_than_s=0.0)  # the run is over: no status will name them
             self.participant.teardown(status)
         self._leave(status)
         return status
@@ -206,7 +221,10 @@ class ParticipantRunner:
                 if reply.ok is None:
                     raise ParticipantError(f"coordinator refused {self.name!r}: "
                                            f"{reply.err.payload.to_string()}")
-                welcome = messages.decode(reply.ok.payload.to_bytes())
+                try:
+                    welcome = messages.decode_checked(reply.ok.payload.to_bytes(), "jettison.Welcome")
+                except messages.MessageError as err:
+                    raise ParticipantError(f"the coordinator's Welcome cannot be used: {err}") from None
                 return RunContext(
                     run_id=self.run_id, name=self.name, scenario=welcome["scenario"],
                     t_start=welcome["t_start"], t_end=welcome["t_end"], dt=welcome["dt"],
@@ -254,6 +272,7 @@ class ParticipantRunner:
         outputs it depends on; the command's `expect` says which step each is from.
         """
         step = command["step"]
+        self.now = (step, command["t"])
         due = {k: s for k, s in command["expect"].items() if self._reads(k)}
         deadline = time.monotonic() + INPUT_GRACE_S
         while missing := self.inputs.missing(due):
@@ -297,38 +316,89 @@ class ParticipantRunner:
                              compute_s=compute_s)
         self.publish(topics.done(self.name), done, step=n, t=t + dt)
 
-    # -- One sample: an observer sees every message it reads first, then its kind acts.
+    # -- One sample: checked, then an observer sees every message it reads, then its kind acts.
     def _handle(self, sample: Sample) -> dict | None:
         """Act on one sample; returns the step command this participant must run now, if
         the sample is one."""
-        if (self.participant.observer and sample.kind is not Kind.COORDINATOR_LOST
-                and self._reads(sample.suffix)):
+        if sample.kind is Kind.COORDINATOR_LOST:
+            return self._on_coordinator_lost(sample, {})
+        message = self._vet(sample)
+        if message is None:
+            return None
+        if self.participant.observer and self._reads(sample.suffix):
             self.participant.on_sample(sample.suffix, sample.payload)
-        return self._handlers[sample.kind](sample)
+        return self._handlers[sample.kind](sample, message)
 
-    def _on_step(self, sample: Sample) -> dict | None:
-        command = messages.decode(sample.payload)
+    def _vet(self, sample: Sample) -> dict | None:
+        """The sample's message if it may be used: None when refused (and reported) or held
+        until a status names its sender."""
+        try:
+            message = messages.decode_checked(sample.payload, topics.schema_of(sample.suffix))
+        except messages.MessageError as err:
+            self._reject(sample, None, str(err))
+            return None
+        refusal = self.rights.refusal(message["sender"], sample.suffix)
+        if refusal is writers.PENDING:
+            self.held.append((sample, message))
+            return None
+        if refusal:
+            self._reject(sample, message["sender"], refusal)
+            return None
+        return message
+
+    def _reject(self, sample: Sample, sender: str | None, reason: str) -> None:
+        """Not used; reported on events/bus; an observer that reads the key gets the bytes."""
+        log.warning("%s: rejected a message on %s from %s: %s", self.name, sample.suffix,
+                    sender or "an unknown sender", reason)
+        if self.participant.observer and self._reads(sample.suffix):
+            self.participant.on_rejected(sample.suffix, sample.payload, reason)
+        step, t = self.now
+        event = messages.make("jettison.Event", kind="rejected", name=sample.suffix, event_t=t,
+                              bodies=[], detail={"key": sample.suffix, "sender": sender or "",
+                                                 "reason": reason, "receiver": self.name})
+        self.publish(writers.BUS_EVENTS, event, step=step, t=t)
+
+    def _refuse_held(self, older_than_s: float) -> None:
+        """Messages held for their sender longer than `older_than_s`: used if the roster now
+        names it, else refused once that long has passed."""
+        held, self.held = self.held, []
+        now = time.monotonic()
+        for sample, message in held:
+            refusal = self.rights.refusal(message["sender"], sample.suffix)
+            if refusal is writers.PENDING and now - sample.arrived_s < older_than_s:
+                self.held.append((sample, message))
+            elif refusal is writers.PENDING:
+                self._reject(sample, message["sender"], self.rights.unknown(message["sender"]))
+            elif refusal:
+                self._reject(sample, message["sender"], refusal)
+            else:
+                if self.participant.observer and self._reads(sample.suffix):
+                    self.participant.on_sample(sample.suffix, sample.payload)
+                self._handlers[sample.kind](sample, message)
+
+    def _on_step(self, sample: Sample, command: dict) -> dict | None:
         ours = command["stage"] == self.context.stage and not self.participant.observer
         return command if ours else None
 
-    def _on_status(self, sample: Sample) -> None:
-        state = messages.decode(sample.payload)["state"]
+    def _on_status(self, sample: Sample, status: dict) -> None:
+        state = status["state"]
         self.started = self.started or state == "running"
         if state in FINAL_STATES:
             self.final_state = state
+        self.rights.update(status["roster"])
+        self._refuse_held(older_than_s=HOLD_S)
 
-    def _on_ready(self, sample: Sample) -> None:
-        ready = messages.decode(sample.payload)
+    def _on_ready(self, sample: Sample, ready: dict) -> None:
         if ready["name"] != self.name:
             self.seen.add(ready["name"])
         if self._reads(sample.suffix) and not self.participant.observer:
             self.inputs.keep(sample.suffix, ready)  # a participant may read them as inputs
 
-    def _on_input(self, sample: Sample) -> None:
+    def _on_input(self, sample: Sample, message: dict) -> None:
         if not self.participant.observer:  # an observer keeps no inputs: on_sample had it
-            self.inputs.keep(sample.suffix, messages.decode(sample.payload))
+            self.inputs.keep(sample.suffix, message)
 
-    def _on_coordinator_lost(self, sample: Sample) -> None:
+    def _on_coordinator_lost(self, sample: Sample, _message: dict) -> None:
         # Gone once the run is over, or back at once (a link was replaced): expected.
         if self.final_state is None and transport.confirm_gone(
                 self.session, topics.key(self.run_id, topics.alive("coordinator"))):

@@ -123,9 +123,14 @@ class Launcher:
     def _show_status(self) -> None:
         while True:
             try:
-                self.last_status = messages.decode(self.status_queue.get_nowait())
+                status = messages.decode_checked(self.status_queue.get_nowait(), "jettison.RunStatus")
             except queue.Empty:
                 break
+            except messages.MessageError:
+                continue  # not the coordinator's: its receivers report it on events/bus
+            if status["sender"] != "coordinator":
+                continue
+            self.last_status = status
             if self.show_progress:
                 state = self.last_status["state"]
                 self.progress.show(progress_line(self.last_status), self.last_status["progress"],

@@ -35,6 +35,9 @@ RUN = Table({
                           doc="how long the coordinator waits for every participant to join"),
     "step_timeout_s": Key("float", 600.0, (positive,), unit="s",
                           doc="how long one step (or the initial stage) may take"),
+    "on_bad_message": Key("str", "fail", choices=("fail", "continue"),
+                          doc="a message refused on arrival (undecodable, wrong schema, wrong sender) "
+                              "fails the run, or is only reported (events/bus) and the run goes on"),
 })
 
 ENVIRONMENT = Table({"gravity_world": Key("floats", ZERO3, V3, unit="m/s²", doc="gravity, world frame")})

@@ -4,6 +4,12 @@ No participant starts step n + 1 before every participant has reported step n
 done. A participant whose liveliness token disappears (it died, or its process
 stopped answering for longer than the link lease), or that leaves with an error,
 ends the run: the coordinator publishes a failed status naming it and exits 1.
+
+Every message it reads is checked on arrival (schema, and the sender's right to write its
+key: interface/writers.py); one that fails is not used and is reported on events/bus as
+"rejected", by the coordinator or by whichever receiver refused it. With
+`[run] on_bad_message = "fail"` (the default) the first rejection fails the run, naming
+the message; with "continue" the run goes on and the rejections stay on record.
 """
 
 from __future__ import annotations
@@ -15,7 +21,7 @@ from dataclasses import dataclass, field
 
 import zenoh
 
-from jettison.interface import join, messages, topics, transport
+from jettison.interface import join, messages, topics, transport, writers
 
 from .schedule import Ledger, StepTimes, stages_of
 
@@ -37,6 +43,7 @@ class Roster:
     stages: dict[str, int]  # lockstep participants -> stage (scenario)
     ready: dict[str, dict] = field(default_factory=dict)  # latest ParticipantReady by name
     joined: set[str] = field(default_factory=set)
+    admitted: set[str] = field(default_factory=set)  # got a Welcome: expected, or late observers
 
     def stepping(self) -> dict[str, int]:
         return {n: s for n, s in self.stages.items() if not self.ready[n]["observer"]}
@@ -67,6 +74,9 @@ class Coordinator:
         self.steps_done = 0
         self.left: set[str] = set()
         self.finished = False
+        self.on_bad_message = run["on_bad_message"]
+        self.rights = writers.WriteRights([])
+        self.rejections = 0
 
     # -- Zenoh callbacks only enqueue.
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -83,8 +93,11 @@ class Coordinator:
                 topics.key(self.run_id, topics.alive("coordinator")))
             self.step_pub = transport.declare_publisher(session, topics.key(self.run_id, topics.STEP))
             self.status_pub = transport.declare_publisher(session, topics.key(self.run_id, topics.STATUS))
+            self.bus_pub = transport.declare_publisher(session, topics.key(self.run_id, writers.BUS_EVENTS))
             self.joins = session.declare_queryable(topics.key(self.run_id, topics.JOIN))
             subs = [session.declare_subscriber(topics.key(self.run_id, "participants/**"),
+                                               self._on_sample),
+                    session.declare_subscriber(topics.key(self.run_id, writers.BUS_EVENTS),
                                                self._on_sample),
                     session.liveliness().declare_subscriber(
                         topics.key(self.run_id, "alive/*"), self._on_alive, history=True)]
@@ -172,13 +185,17 @@ class Coordinator:
             progress = done / self.times.count
         elapsed = now - self.started_s if self.started_s else 0.0
         eta = elapsed * (1.0 - progress) / progress if progress > 0 else -1.0
-        roster = [{"name": name, **{k: r[k] for k in ("stage", "observer", "reads", "writes",
-                                                       "pid", "software")}}
-                  for name, r in sorted(self.roster.ready.items())]
+        roster = self._roster_entries()
         body = messages.make("jettison.RunStatus", state=state, t_end=self.times.t_end,
                              progress=progress, eta_s=eta, error=error, roster=roster,
                              published=dict(self.ledger.counts))
         self._put(self.status_pub, topics.STATUS, body, n, min(self.times.t(done), self.times.t_end))
+
+    def _roster_entries(self) -> list[dict]:
+        """Who is in the run and what each may write ("late": an observer nobody expected)."""
+        return [{"name": name, **{k: r[k] for k in ("stage", "observer", "reads", "writes", "pid",
+                                                    "software")}, "late": name not in self.roster.expected}
+                for name, r in sorted(self.roster.ready.items())]
 
     # -- Everything that arrives.
     def _pump(self, timeout: float) -> None:
@@ -201,10 +218,11 @@ class Coordinator:
             name, observer = join.read_request(query)
             if name in self.roster.expected:
                 self.roster.joined.add(name)
-            elif not observer:
+            elif not observer or not name or name == writers.COORDINATOR:
                 query.reply_err(f"{name!r} is not a participant of this run; expected "
                                 f"{sorted(self.roster.expected)} (observers may join any time)")
                 continue
+            self.roster.admitted.add(name)
             query.reply(query.key_expr, join.welcome(self.scenario, name, self.run_id, "coordinator"))
 
     def _handle(self, item: tuple) -> None:
@@ -218,11 +236,17 @@ class Coordinator:
                                  f"(its liveliness token is gone)")
             return
         suffix = topics.suffix(self.run_id, a)
+        message = self._vet(suffix, b)
+        if message is None:
+            return
+        if suffix == writers.BUS_EVENTS:
+            if message["sender"] != writers.COORDINATOR:  # its own were acted on when made
+                self._on_bus_event(message)
+            return
         _, name, what = suffix.split("/", 2)
-        message = messages.decode(b)
         if what == "ready":
-            if name in self.roster.expected:
-                self.roster.ready[name] = message
+            self.roster.ready[name] = message
+            self.rights.update(self._roster_entries())
         elif what == "done":
             self.done[name] = message["step"]
             self.ledger.record(message["published"], message["step"])
@@ -231,3 +255,46 @@ class Coordinator:
             self.left.add(name)
             if message["reason"] != "completed" and name in self.roster.expected:
                 raise RunFailure(f"participant {name!r} left: {message['reason']}")
+
+    # -- Checks on arrival.
+    def _vet(self, suffix: str, payload: bytes) -> dict | None:
+        """The message if it may be used; else reported, and None."""
+        try:
+            message = messages.decode_checked(payload, topics.schema_of(suffix))
+        except messages.MessageError as err:
+            self._reject(suffix, "", str(err))
+            return None
+        sender = message["sender"]
+        refusal = self.rights.refusal(sender, suffix)
+        if refusal is writers.PENDING:
+            refusal = self.rights.unknown(sender)  # the coordinator's own roster is the truth
+        parts = suffix.split("/")
+        if not refusal and parts[0] == "participants" and sender not in self.roster.admitted:
+            refusal = f"{sender!r} has not joined the run (no Welcome)"
+        if not refusal and parts[0] == "participants" and parts[2] != "ready" \
+                and sender not in self.roster.ready:
+            refusal = f"{sender!r} has not announced itself ready"
+        if refusal:
+            self._reject(suffix, sender, refusal)
+            return None
+        return message
+
+    def _reject(self, suffix: str, sender: str, reason: str) -> None:
+        step, t = self.step_index, self.times.t(self.steps_done)
+        event = messages.make("jettison.Event", kind="rejected", name=suffix, event_t=t, bodies=[],
+                              detail={"key": suffix, "sender": sender, "reason": reason,
+                                      "receiver": "coordinator"})
+        self.bus_pub.put(messages.encode(messages.stamp(event, self.run_id, "coordinator", step, t)))
+        self._on_bus_event(event)
+
+    def _on_bus_event(self, event: dict) -> None:
+        """A receiver refused a message: the run fails, or goes on, as the scenario says."""
+        if event["kind"] != "rejected":
+            return
+        self.rejections += 1
+        d = event["detail"]
+        cause = (f"{d.get('receiver', '?')} rejected a message on {d.get('key', event['name'])} "
+                 f"from {d.get('sender') or 'an unknown sender'}: {d.get('reason', '')}")
+        if self.on_bad_message == "fail":
+            raise RunFailure(cause)
+        log.warning("%s (on_bad_message = continue)", cause)

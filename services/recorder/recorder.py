@@ -5,6 +5,11 @@ Schema. log_time is when the recorder received the message, publish_time the
 sender's `sent_ns`; the simulation time is the message's `t`. Metadata records
 hold the scenario, the software versions and, at the end, a completeness check
 against the coordinator's count of what was published.
+
+A message the run refused on arrival (undecodable, not fitting its schema, from a sender
+not admitted to write its key) is kept too, its bytes as received, on the channel
+`<prefix>/rejected/<key>`: nothing is lost, and no reader mistakes it for run data (the
+shared reader skips and counts it). The completeness record counts them.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from pathlib import Path
 from mcap.writer import CompressionType, Writer
 
 from jettison.interface import messages, schemas, topics
+from jettison.interface.mcap_reader import REJECTED
 from jettison.interface.participant import Participant, RunContext
 
 log = logging.getLogger("jettison.recorder")
@@ -52,6 +58,7 @@ class Recorder(Participant):
         self.schema_ids: dict[str, int] = {}
         self.channel_ids: dict[str, int] = {}
         self.received: dict[str, int] = {}
+        self.rejected: dict[str, int] = {}
         self.expected: dict[str, int] | None = None
         self.last_received_ns = 0
 
@@ -74,6 +81,14 @@ class Recorder(Participant):
                                 sequence=self.received[suffix])
         if suffix == topics.STATUS and message["state"] in ("completed", "failed"):
             self.expected = dict(message["published"])
+
+    def on_rejected(self, suffix: str, payload: bytes, reason: str) -> None:
+        """Keep the bytes as received, apart from the run's data (rejected/<key>)."""
+        received_ns = self.last_received_ns = time.time_ns()
+        kept = f"{REJECTED}{suffix}"
+        self.rejected[suffix] = self.rejected.get(suffix, 0) + 1
+        self.writer.add_message(self._channel(kept, ""), log_time=received_ns, data=payload,
+                                publish_time=received_ns, sequence=self.rejected[suffix])
 
     def _channel(self, suffix: str, schema_name: str) -> int:
         if suffix not in self.channel_ids:
@@ -114,7 +129,8 @@ class Recorder(Participant):
                       sum(missing.values()), missing)
         self.writer.add_metadata("completeness", {
             "status": status, "expected_known": str(self.expected is not None),
-            "missing": json.dumps(missing), "received": json.dumps(self.received)})
+            "missing": json.dumps(missing), "received": json.dumps(self.received),
+            "rejected": json.dumps(self.rejected)})
         self.writer.finish()
         self.stream.close()
         self.writer = None
