@@ -72,6 +72,7 @@ COMMANDS = {
     "replay": "jettison.tools.replay:add_cli",
     "report": "jettison.tools.report:add_cli",
     "export-foxglove": "jettison.tools.foxglove:add_cli",
+    "export-vtk": "jettison.tools.export_vtk:add_cli",
     "sweep": "jettison.study.cli:add_sweep",
     "montecarlo": "jettison.study.cli:add_montecarlo",
 }

@@ -40,14 +40,15 @@ class PressureField:
     z: np.ndarray | None = None  # (n,) m, world z of 3D points (the drawing order)
 
 
-def _find(arrays: dict, words: tuple[str, ...]) -> str | None:
+def find_array(arrays: dict, words: tuple[str, ...]) -> str | None:
+    """The first array name (sorted) that contains one of `words`, or None."""
     return next((k for k in sorted(arrays) if any(w in k.lower() for w in words)), None)
 
 
 def pressure_field(message: dict) -> PressureField:
     arrays = {k: np.asarray(v) for k, v in message["arrays"].items()}
     where = f"field {message['source']}/{message['name']}"
-    p_key, x_key = _find(arrays, ("pressure",)), _find(arrays, POINT_WORDS)
+    p_key, x_key = find_array(arrays, ("pressure",)), find_array(arrays, POINT_WORDS)
     if p_key is None or x_key is None:
         raise FieldDataError(f"{where}: needs a '*pressure*' and a '*points*' array, "
                              f"has {sorted(arrays)}")
@@ -55,7 +56,7 @@ def pressure_field(message: dict) -> PressureField:
     if points.ndim != 2 or points.shape[1] not in (2, 3) or len(points) != len(pressure):
         raise FieldDataError(f"{where}: {x_key} has shape {points.shape}, expected "
                              f"({len(pressure)}, 3) or ({len(pressure)}, 2) like {p_key}")
-    tri_key = _find({k: v for k, v in arrays.items() if v.dtype.kind in "iu"}, ("tri",))
+    tri_key = find_array({k: v for k, v in arrays.items() if v.dtype.kind in "iu"}, ("tri",))
     triangles = arrays[tri_key] if tri_key else None
     if triangles is not None and (triangles.ndim != 2 or triangles.shape[1] != 3):
         raise FieldDataError(f"{where}: {tri_key} has shape {triangles.shape}, expected (m, 3)")
