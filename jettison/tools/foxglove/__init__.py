@@ -2,8 +2,16 @@
 
 from __future__ import annotations
 
+import sys
+
 
 def cmd_export(args) -> int:
+    try:
+        import foxglove  # noqa: F401  (the optional extra `foxglove`)
+    except ImportError:
+        print("jettison export-foxglove needs the foxglove SDK: pip install 'jettison[foxglove]'",
+              file=sys.stderr)
+        return 2
     from .export import ExportOptions, export
 
     options = ExportOptions(scene_period_s=args.scene_period, arrow_max_m=args.arrow_max,
@@ -14,8 +22,8 @@ def cmd_export(args) -> int:
 
 
 def add_cli(subparsers) -> None:
-    p = subparsers.add_parser("export-foxglove", help="write the run as Foxglove JSON channels "
-                                                      "(transforms, body meshes, load arrows)")
+    p = subparsers.add_parser("export-foxglove", help="write the run for Foxglove (its SDK's schemas: "
+                                                      "transforms, bodies, loads, Cp surfaces, events)")
     p.add_argument("mcap", help="the run's MCAP file")
     p.add_argument("out", help="the MCAP file to write for Foxglove")
     p.add_argument("--scene-period", type=float, default=0.1,
