@@ -1,7 +1,10 @@
 """The one progress line of every long command: `jettison run` and the run tools.
 
-On a terminal the line is redrawn in place; into a log file (not a terminal) it is
-written as new lines, only as often as a log can bear.
+On a terminal a counting command (report, export-vtk, export-foxglove, replay,
+inspect) shows a tqdm bar, as people expect from the terminal (count, rate, time
+left); the launcher's run status is its own line, redrawn in place. Into a log file
+(not a terminal) only the final line is written, or, with `log_every`, lines as
+often as a log can bear.
 """
 
 from __future__ import annotations
@@ -16,20 +19,22 @@ LOG_PERIOD_S = 30.0  # into a log, with `log_every`: a line at least this often
 
 class Progress:
     """Counting (the tools): `Progress("replay", total)`, then `update(done)` often and
-    `close()` once: "replay: 120/400 (30 %), 1.2 s". Any other line (the launcher's run
-    status): `show(text, fraction, state, final)`.
+    `close()` once: on a terminal a tqdm bar, into a log the final line "replay: 400/400
+    (100 %), 1.2 s". Any other line (the launcher's run status): `show(text, fraction,
+    state, final)`, redrawn in place on a terminal at most every `redraw_s` but always
+    when the state changes and at the end.
 
-    On a terminal (`stream`, default stderr) the line is redrawn in place, at most every
-    `redraw_s` but always when the state changes and at the end. Into a log only the
-    final line is written, unless `log_every` is set: then a line whenever the progress
-    has grown by that fraction, the state has changed, or LOG_PERIOD_S has passed.
-    Silent when `enabled` is false (tests, --quiet).
+    Into a log (`stream`, default stderr, not a terminal) only the final line is written,
+    unless `log_every` is set: then a line whenever the progress has grown by that
+    fraction, the state has changed, or LOG_PERIOD_S has passed. Silent when `enabled`
+    is false (tests, --quiet).
     """
 
     def __init__(self, label: str = "", total: int | None = None, enabled: bool = True,
                  stream: TextIO | None = None, redraw_s: float = MIN_INTERVAL_S,
-                 log_every: float | None = None):
-        self.label, self.total, self.enabled = label, total, enabled
+                 log_every: float | None = None, unit: str = "msg"):
+        self.label, self.total, self.enabled, self.unit = label, total, enabled, unit
+        self._bar = None  # the tqdm bar of a counting command on a terminal
         self.stream = sys.stderr if stream is None else stream
         self.live = self.stream.isatty()
         self.redraw_s, self.log_every = redraw_s, log_every
@@ -40,14 +45,29 @@ class Progress:
 
     def update(self, done: int) -> None:
         self.done = done
+        if self.enabled and self.live:  # tqdm decides itself when to redraw (mininterval)
+            bar = self._tqdm()
+            bar.update(done - bar.n)
         # Most calls draw nothing: decide that before any arithmetic, for tight loops.
-        if self.enabled and (self.live or self.log_every is not None) and self._due(
+        elif self.enabled and self.log_every is not None and self._due(
                 self._fraction(), "", final=False):
             self._write(self._count_text(), final=False)
 
     def close(self) -> None:
-        if self._due(self._fraction(), "", final=True):
+        if self.enabled and self.live:
+            bar = self._tqdm()
+            bar.update(self.done - bar.n)
+            bar.close()
+        elif self._due(self._fraction(), "", final=True):
             self._write(self._count_text(), final=True)
+
+    def _tqdm(self):
+        if self._bar is None:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=self.total, desc=self.label, unit=self.unit, file=self.stream,
+                             mininterval=self.redraw_s, dynamic_ncols=True, leave=True)
+        return self._bar
 
     def show(self, text: str, fraction: float | None = None, state: str = "",
              final: bool = False) -> None:

@@ -66,7 +66,7 @@ def make_report(mcap: str | Path, compare: list[str | Path] = (), out: str | Pat
     csv_names = [_csv_name(i, r.label) for i, r in enumerate(runs)]
     result.csv = [write_csv(r, out_dir / name) for r, name in zip(runs, csv_names, strict=False)]
     figures, result.notes = all_figures(runs)
-    progress, drawn = Progress("figures", len(figures), show_progress), []
+    progress, drawn = Progress("figures", len(figures), show_progress, unit="fig"), []
     for k, figure in enumerate(figures, start=1):
         png = png_bytes(figure, len(runs))
         if png is not None:  # None: nothing but round-off to plot, the page says so
