@@ -1,0 +1,80 @@
+"""Monte Carlo throughput: N dispersed samples of the table-driven standard case.
+
+Runs, in this one process and on the same cores:
+1. the baseline: `jettison run config/standard-aerotable.toml` once, timed from the
+   command's start to its end (today's cost of one case, start-up included);
+2. `jettison montecarlo config/standard-aerotable.toml --dispersions
+   config/studies/dispersions-example.toml --samples N` on all cores (one thread per
+   case), timed the same way.
+
+s_per_sample_per_core = wall_s x cores / N: the study's cost of one sample on one
+core, to set against the baseline (a case runs its services as ~4 processes, so a
+study on C cores gets at best about C / (the dynamics' share of a core) cases at once).
+The issue's aim is 1000 samples in 10 min on two cores: 1.2 s per sample per core.
+Last line: one JSON object.
+
+    .venv/bin/python benchmarks/montecarlo.py [--samples 8] [--jobs N] [--keep DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "config" / "standard-aerotable.toml"
+DISPERSIONS = ROOT / "config" / "studies" / "dispersions-example.toml"
+
+
+def timed(command: list[str]) -> float:
+    print(" ".join(command), flush=True)
+    started = time.perf_counter()
+    done = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    wall = time.perf_counter() - started
+    print("\n".join(done.stdout.splitlines()[-6:]), flush=True)
+    if done.returncode != 0:
+        raise SystemExit(f"exit {done.returncode}:\n{done.stdout[-2000:]}")
+    return wall
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=8)
+    parser.add_argument("--jobs", type=int, help="cases at once (default: every core)")
+    parser.add_argument("--keep", help="keep the study here (default: a temporary directory)")
+    args = parser.parse_args()
+
+    from jettison.study.execute import available_cores, slots_and_threads
+
+    jobs, threads = slots_and_threads(args.jobs, None)
+    cores = min(available_cores(), jobs * threads)
+    work = Path(args.keep or tempfile.mkdtemp(prefix="jettison-mc-bench-"))
+    jettison = [sys.executable, "-m", "jettison"]
+    try:
+        baseline = timed([*jettison, "run", str(SCENARIO), "--out", str(work / "baseline"), "--quiet"])
+        study = timed([*jettison, "montecarlo", str(SCENARIO), "--dispersions", str(DISPERSIONS),
+                       "--samples", str(args.samples), "--jobs", str(jobs), "--out", str(work / "study")])
+        stats = json.loads((work / "study" / "stats.json").read_text())
+        dynamics = json.loads((work / "baseline" / "summary.json").read_text()).get("timing", {})
+    finally:
+        if not args.keep:
+            shutil.rmtree(work, ignore_errors=True)
+    per_core = study * cores / args.samples
+    print(f"baseline: one case {baseline:.1f} s (dynamics steps {dynamics.get('dynamics_s')} s); "
+          f"study: {args.samples} samples in {study:.1f} s on {cores} cores ({jobs} at once) = "
+          f"{per_core:.2f} s per sample per core, {per_core / baseline:.2f} x the baseline")
+    print(json.dumps({"samples": args.samples, "wall_s": round(study, 2),
+                      "s_per_sample_per_core": round(per_core, 3), "baseline_s_per_run": round(baseline, 2),
+                      "cores": cores, "jobs": jobs, "baseline_dynamics_s": dynamics.get("dynamics_s"),
+                      "completed": stats["completed"], "failed": stats["failed"],
+                      "p_recontact": stats["p_recontact"], "aim_s_per_sample_per_core": 1.2}))
+
+
+if __name__ == "__main__":
+    main()
