@@ -111,10 +111,15 @@ def _last_line(path: Path) -> str:
 
 def run_local(tasks: list[Task], slots: int) -> Iterator[dict]:
     """Each case's record as it finishes, `slots` cases at a time."""
-    with ThreadPoolExecutor(max_workers=max(1, slots), thread_name_prefix="case") as pool:
+    pool = ThreadPoolExecutor(max_workers=max(1, slots), thread_name_prefix="case")
+    try:
         futures = [pool.submit(run_case, t) for t in tasks]
         for future in as_completed(futures):
             yield future.result()
+    finally:
+        # On Ctrl-C the running cases stop with their launchers (same process group);
+        # the queued ones must not start.
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def run_dask(tasks: list[Task], address: str) -> Iterator[dict]:

@@ -22,6 +22,7 @@ from jettison.scenario import load_scenario
 from . import cases as casemod
 from . import dispersions as dispmod
 from . import execute, results
+from . import keys as keymod
 from . import stats as statsmod
 from .grid import Grid, make_grid, parse_set, read_study
 
@@ -148,6 +149,17 @@ def run(study: Study, out: str | Path, jobs: int | None = None, threads: int | N
     return finish(study, out, records)
 
 
+def base_inputs(cases: list[casemod.Case], base: dict) -> dict:
+    """The base scenario's value of every input some case sets, where the keys it names
+    share one value: a one-at-a-time study's row then says what each case ran with."""
+    out = {}
+    for name in dict.fromkeys(k for c in cases for k in c.inputs):
+        values = [p.base for p in keymod.resolve(name, base, "")]
+        if values and all(v == values[0] for v in values) and values[0] is not keymod.MISSING:
+            out[name] = values[0]
+    return out
+
+
 def _keep_summary(out: Path, record: dict) -> None:
     """A case run on a host without this DIR (no shared file system) still leaves its
     summary.json here, so that a rerun can skip it."""
@@ -169,8 +181,10 @@ def progress_line(n: int, total: int, record: dict) -> str:
 
 
 def finish(study: Study, out: Path, records: dict[str, dict]) -> dict:
-    reference = load_scenario(study.scenario)["run"]["reference_body"]
-    rows = [results.row(c.id, c.inputs, records[c.id], reference) for c in study.cases]
+    base = load_scenario(study.scenario)
+    defaults = base_inputs(study.cases, base)
+    rows = [results.row(c.id, {**defaults, **c.inputs}, records[c.id], base["run"]["reference_body"])
+            for c in study.cases]
     columns = results.write(rows, out)
     stats = {"kind": study.kind, "name": study.name, **statsmod.study_stats(columns)}
     (out / "stats.json").write_text(json.dumps(stats, indent=2))
