@@ -95,8 +95,8 @@ def check(message: Any, expected_schema: str | None = None) -> str | None:
     if not isinstance(message, dict):
         return f"not a map but {type(message).__name__}"
     name = message.get("schema")
-    if name not in schemas.SCHEMAS:
-        return f"unknown schema {name!r}"
+    if not isinstance(name, str) or name not in schemas.SCHEMAS:
+        return f"unknown schema {_short(name)}"
     if expected_schema is not None and name != expected_schema:
         return f"schema {name} where {expected_schema} is due"
     schema = schemas.SCHEMAS[name]
@@ -106,11 +106,11 @@ def check(message: Any, expected_schema: str | None = None) -> str | None:
     unknown = [f for f in message if f not in fields]
     if missing or unknown:
         return f"{name}: missing fields {missing}, unknown fields {unknown}"
-    if message["version"] != schema.version:
-        return f"{name}: version {message['version']!r}, this reader knows {schema.version}"
     for field, kind in fields.items():
         if field in message and (problem := field_problem(kind, message[field])):
             return f"{name}.{field} = {_short(message[field])}: {problem}"
+    if message["version"] != schema.version:
+        return f"{name}: version {message['version']!r}, this reader knows {schema.version}"
     return None
 
 

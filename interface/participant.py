@@ -27,7 +27,8 @@ are yours to override (each has a default that does nothing):
    Return {topic suffix: message body} (or a list of bodies for one key); the base
    stamps each with the step, the time t + dt and the sender, publishes it, and then
    reports the step done.
-6. leave: on the run's final status, teardown(status) with 'completed' or 'failed';
+6. leave: on the run's final status, teardown(status) with 'completed', 'failed' or
+   'interrupted' (the run was stopped by a signal);
    the base says goodbye and closes the session.
 
 An exception in your code fails the run: the base tells the coordinator (whose failed
@@ -133,7 +134,7 @@ class Participant:
         return True
 
     def teardown(self, status: str) -> None:
-        """Called once at the end: status is 'completed' or 'failed'."""
+        """Called once at the end: status is 'completed', 'failed' or 'interrupted'."""
 
 
 def run_participant(participant: Participant, name: str, run_id: str,

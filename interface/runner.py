@@ -9,7 +9,8 @@ order and hands each to the method for its kind (`Kind`, `_handlers`). Three loo
 samples off the queue, one per phase of the run:
 
 - `_until_final_status`: repeats ready until the run starts, and runs every step command
-  of this participant's stage, until a final status (completed or failed) arrives;
+  of this participant's stage, until a final status (completed, failed or interrupted)
+  arrives;
 - `_await_inputs`: inside a step, until the inputs that the step command says are due
   have arrived. Samples of every kind are handled as always meanwhile, so that a lost
   coordinator or a final status ends the wait;
@@ -47,7 +48,7 @@ log = logging.getLogger("jettison.participant")
 
 READY_REPEAT_S = 0.25  # ready is repeated until the run starts: it proves the routes work
 READY_PATTERN = "participants/*/ready"
-FINAL_STATES = ("completed", "failed")
+FINAL_STATES = ("completed", "failed", "interrupted")
 JOIN_QUERY_TIMEOUT_S = 2.0  # each join query waits this long for a reply
 JOIN_RETRY_S = 0.2  # before the next query, when nobody answered
 RECENT_STEPS = 3  # messages kept per input key, to hand each step the one it is due
@@ -133,7 +134,7 @@ class ParticipantRunner:
         self.inputs = InputBook()
         self.seen: set[str] = set()  # participants whose ready messages reached us
         self.started = False  # a `running` status has arrived: ready need not be repeated
-        self.final_state: str | None = None  # completed | failed, once the coordinator says so
+        self.final_state: str | None = None  # completed | failed | interrupted: the coordinator's
         self.session: zenoh.Session | None = None
         self.context: RunContext | None = None
         self.publishers: dict[str, zenoh.Publisher] = {}
@@ -202,6 +203,12 @@ class ParticipantRunner:
             final = self._until_final_status()
             self._linger()
             status = final
+        except (SystemExit, KeyboardInterrupt):
+            # Stopped by a signal (services turn SIGTERM/SIGINT into SystemExit): say so and
+            # end as the run ended, if it did, so that the recorder's file names the state.
+            status = self.final_state or "interrupted"
+            self._leave("interrupted")
+            raise
         except Exception as err:
             self._leave_with_error(err)
             raise

@@ -45,8 +45,8 @@ SCHEMAS = {s.name: s for s in [
         "stage": ("i64", "which stage of participants runs now"),
         "expect": ("map", "key suffix -> step whose message the stage must have before it runs"),
     }),
-    _schema("RunStatus", "The run's state: waiting, running, completed or failed.", {
-        "state": ("str", "waiting | running | completed | failed"),
+    _schema("RunStatus", "The run's state: waiting, running, completed, failed or interrupted.", {
+        "state": ("str", "waiting | running | completed | failed | interrupted"),
         "t_end": ("f64", "s"),
         "progress": ("f64", "fraction of the simulated time done, 0..1"),
         "eta_s": ("f64", "s of wall time still expected (-1 when unknown)"),

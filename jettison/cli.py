@@ -100,3 +100,6 @@ def main(argv: list[str] | None = None) -> int:
     except (ScenarioError, ValueError) as err:
         print(f"jettison: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C outside a run (which stops itself cleanly)
+        print("jettison: interrupted", file=sys.stderr)
+        return 130

@@ -4,6 +4,10 @@ The launcher validates the scenario before anything starts, starts the recorder,
 the participants and the coordinator, shows progress from the coordinator's
 status topic, and tears everything down if any process fails, so that no process
 is left hanging. It then writes summary.json from the recorded MCAP.
+
+SIGTERM and SIGINT (a CI cancel, systemd, `timeout`, Ctrl-C) stop the run cleanly: the
+coordinator announces the final status "interrupted", every process is stopped within
+3 s (teardown.py), the recorder finishes its file, and summary.json says "interrupted".
 """
 
 from __future__ import annotations
@@ -11,9 +15,12 @@ from __future__ import annotations
 import json
 import os
 import queue
+import signal
 import subprocess
 import sys
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
@@ -22,10 +29,10 @@ from jettison.interface import messages, topics, transport
 from jettison.scenario import load_scenario
 
 from . import summary as summary_mod
+from . import teardown
 from .service import without_aero
 from .tools.progress import Progress
 
-TERMINATE_GRACE_S = 5.0
 AFTER_COORDINATOR_S = 15.0  # the others leave right after the final status
 FAILURE_NOTICE_S = 4.0  # a participant's death reaches the coordinator within ~1 s
 
@@ -43,10 +50,40 @@ class RunResult:
     status: str
     error: str
     summary: dict = field(default_factory=dict)
+    signal: int | None = None  # the signal that interrupted it
 
     @property
     def exit_code(self) -> int:
+        if self.status == "interrupted" and self.signal:
+            return 128 + self.signal  # the shell's convention: 130 for Ctrl-C, 143 for SIGTERM
         return 0 if self.status == "completed" else 1
+
+
+class Interrupted(Exception):
+    """SIGTERM or SIGINT reached the launcher while the run was going."""
+
+
+@contextmanager
+def signals_interrupt(launcher: Launcher):
+    """While inside, SIGTERM and SIGINT raise Interrupted (once: a second signal while the
+    run is being stopped is only noted, so that the stop completes). Only the main thread
+    can take signals; elsewhere (a launcher in a test's thread) nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, _frame):
+        first = launcher.stop_signal is None
+        launcher.stop_signal = launcher.stop_signal or signum
+        if first and launcher.interruptible:
+            raise Interrupted(signal.Signals(signum).name)
+
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
 
 
 def default_run_dir(name: str) -> Path:
@@ -72,6 +109,8 @@ class Launcher:
         self.processes: list[Process] = []
         self.status_queue: queue.SimpleQueue = queue.SimpleQueue()
         self.last_status: dict | None = None
+        self.stop_signal: int | None = None
+        self.interruptible = False  # a signal raises Interrupted only while the run goes
         # A status comes at most every 0.5 s: draw each; into a log, one every 10 % (or 30 s).
         self.progress = Progress(stream=sys.stdout, redraw_s=0.0, log_every=0.1)
 
@@ -101,17 +140,8 @@ class Launcher:
                                     "--observer", "recorder"])
 
     def _terminate_all(self) -> None:
-        """SIGTERM everyone (the recorder finishes its file), then SIGKILL stragglers."""
-        for proc in self.processes:
-            if proc.popen.poll() is None:
-                proc.popen.terminate()
-        deadline = time.monotonic() + TERMINATE_GRACE_S
-        for proc in self.processes:
-            try:
-                proc.popen.wait(timeout=max(deadline - time.monotonic(), 0.01))
-            except subprocess.TimeoutExpired:
-                proc.popen.kill()
-                proc.popen.wait()
+        """Stop everyone in order, the recorder last, once it has drained (teardown.py)."""
+        teardown.stop_all(self.processes)
 
     def _by_name(self, name: str) -> Process:
         return next(p for p in self.processes if p.name == name)
@@ -134,7 +164,7 @@ class Launcher:
             if self.show_progress:
                 state = self.last_status["state"]
                 self.progress.show(progress_line(self.last_status), self.last_status["progress"],
-                                   state, final=state in ("completed", "failed"))
+                                   state, final=state in ("completed", "failed", "interrupted"))
 
     # -- The run.
     def run(self) -> RunResult:
@@ -146,17 +176,23 @@ class Launcher:
         (self.run_dir / "bus.json").write_text(json.dumps({"run_id": self.run_id,
                                                            "connect": endpoint}))
         started = time.monotonic()
-        with transport.open_session(connect=[endpoint]) as session:
+        with signals_interrupt(self), transport.open_session(connect=[endpoint]) as session:
             sub = session.declare_subscriber(topics.key(self.run_id, topics.STATUS), self._on_status)
             try:
+                self.interruptible = True
+                if self.stop_signal:  # it came while the session opened
+                    raise Interrupted(signal.Signals(self.stop_signal).name)
                 self._start_all(endpoint)
                 error = self._supervise()
+            except Interrupted as stop:
+                error = f"interrupted by {stop}"
             finally:
+                self.interruptible = False
                 self._terminate_all()
                 sub.undeclare()
-        self._show_status()
-        wall = time.monotonic() - started
-        return self._finish(error, wall)
+            self._show_status()
+            wall = time.monotonic() - started
+            return self._finish(error, wall)
 
     def _supervise(self) -> str:
         """Wait for the coordinator; returns '' on success, else what went wrong."""
@@ -186,10 +222,10 @@ class Launcher:
             time.sleep(0.05)
         # Its status message can be lost when it exits at once; its log keeps the cause.
         reason = (self.last_status or {}).get("error") or coordinator_reason(coordinator.log_path)
-        names = ", ".join(f"{p.name} (exit {p.popen.returncode})" for p in failed)
+        names = ", ".join(f"{p.name} {exit_text(p.popen.returncode)}" for p in failed)
         tail = "; ".join(f"{p.name}: {last_line(p.log_path)}" for p in failed
                          if p.name != "coordinator")
-        return reason or f"{names} failed" + (f": {tail}" if tail else "")
+        return reason or names + (f" ({tail})" if tail else "")
 
     def _await_others(self) -> str:
         deadline = time.monotonic() + AFTER_COORDINATOR_S
@@ -199,15 +235,26 @@ class Launcher:
             except subprocess.TimeoutExpired:
                 return f"{proc.name} did not exit after the run completed"
             if proc.popen.returncode != 0:
-                return f"{proc.name} exited with {proc.popen.returncode}: {last_line(proc.log_path)}"
+                return f"{proc.name} {exit_text(proc.popen.returncode)}: {last_line(proc.log_path)}"
         return ""
 
     def _finish(self, error: str, wall_s: float) -> RunResult:
-        status = "failed" if error else "completed"
+        status = "interrupted" if error.startswith("interrupted") else "failed" if error else "completed"
         mcap_path = self.run_dir / "run.mcap"
         summary = summary_mod.build(mcap_path, self.scenario, status, error, wall_s)
         (self.run_dir / "summary.json").write_text(summary_mod.to_json(summary))
-        return RunResult(self.run_dir, status, error, summary)
+        return RunResult(self.run_dir, status, error, summary,
+                         self.stop_signal if status == "interrupted" else None)
+
+
+def exit_text(returncode: int) -> str:
+    """'exited with 1', or 'was killed by SIGKILL' for Popen's negative codes."""
+    if returncode < 0:
+        try:
+            return f"was killed by {signal.Signals(-returncode).name}"
+        except ValueError:
+            return f"was killed by signal {-returncode}"
+    return f"exited with {returncode}"
 
 
 def absolute_pythonpath() -> str:
@@ -235,7 +282,14 @@ def last_line(path: Path) -> str:
 
 
 def coordinator_reason(path: Path) -> str:
-    """The cause the coordinator logged ("run failed: <cause>"), or ''."""
-    line = last_line(path)
-    _, found, cause = line.partition("run failed: ")
-    return cause.strip() if found else ""
+    """The cause the coordinator logged last ("run failed: <cause>"), or ''. Its status
+    may not reach the launcher: a run can fail before the launcher's routes exist."""
+    try:
+        lines = path.read_text(errors="replace").splitlines()
+    except OSError:
+        return ""
+    for line in reversed(lines):
+        _, found, cause = line.partition("run failed: ")
+        if found:
+            return cause.strip()
+    return ""

@@ -5,6 +5,17 @@ from __future__ import annotations
 from pathlib import Path
 
 
+def column(value: float | None, width: int, decimals: int) -> str:
+    """A right-aligned cell that always leaves a space before it: fixed point while that
+    fits in width - 1 characters (so up to 1e4 with 5 decimals), else scientific."""
+    if value is None:  # a figure that was not finite (summary.json holds null)
+        return f"{'-':>{width}}"
+    text = f"{value:.{decimals}f}"
+    if len(text) > width - 1:
+        text = f"{value:.{max(width - 8, 1)}e}"
+    return f"{text:>{width}}"
+
+
 def print_summary(summary: dict, run_dir: Path) -> None:
     print(f"\n{summary['scenario']}: {summary['status']}"
           + (f" ({summary['error']})" if summary["error"] else ""))
@@ -19,8 +30,8 @@ def print_summary(summary: dict, run_dir: Path) -> None:
     for name, b in summary["bodies"].items():
         x, y, z = b["position"]
         vx, vy, _ = b["velocity"]
-        print(f"  {name:<16}{x:12.5f}{y:12.5f}{z:12.5f}{vx:12.5f}{vy:12.5f}"
-              f"{b['angular_velocity'][2]:12.5f}{b['yaw_deg']:10.4f}")
+        cells = [column(v, 12, 5) for v in (x, y, z, vx, vy, b["angular_velocity"][2])]
+        print(f"  {name:<16}{''.join(cells)}{column(b['yaw_deg'], 10, 4)}")
     for pair, c in summary.get("min_clearance", {}).items():
         print(f"  min clearance {pair}: {c['value']:.4f} m at t = {c['t']:.4f} s")
     print(f"  run directory: {run_dir}")

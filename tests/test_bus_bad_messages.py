@@ -97,8 +97,9 @@ def test_readers_skip_and_count_records_that_cannot_be_used(tmp_path):
                               "syn", "coordinator", 0, 0.0)
     del bad_step["dt"]
     for suffix, payload in [("state/core", GARBAGE), ("coord/step", messages.encode(bad_step))]:
-        recorder.writer.add_message(recorder._channel(suffix, ""), log_time=1, data=payload,
-                                    publish_time=1, sequence=0)
+        with recorder.lock:  # its flusher thread shares the writer
+            recorder.writer.add_message(recorder._channel(suffix, ""), log_time=1, data=payload,
+                                        publish_time=1, sequence=0)
     recorder.close("completed")
 
     skipped: dict[str, int] = {}

@@ -27,7 +27,8 @@ def _check_run(scenario: dict, origin: Origin) -> None:
     if run["t_end"] <= run["t_start"]:
         _fail(origin, "run.t_end", run["t_end"], f"must be after run.t_start = {run['t_start']}")
     if run["coupling_dt"] > run["t_end"] - run["t_start"]:
-        _fail(origin, "run.coupling_dt", run["coupling_dt"], "is longer than the run")
+        _fail(origin, "run.coupling_dt", run["coupling_dt"],
+              f"is longer than the run (run.t_end - run.t_start = {run['t_end'] - run['t_start']})")
     ref = run["reference_body"]
     if ref is not None and ref not in scenario["bodies"]:
         _fail(origin, "run.reference_body", ref, f"no such body; bodies: {list(scenario['bodies'])}")

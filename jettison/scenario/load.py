@@ -82,6 +82,14 @@ def _read_toml(path: Path) -> dict:
             return tomllib.load(f)
     except FileNotFoundError:
         raise ScenarioError(str(path), "<file>", str(path), "no such scenario file") from None
+    except IsADirectoryError:
+        raise ScenarioError(str(path), "<file>", str(path),
+                            "is a directory; give a scenario file (.toml)") from None
+    except OSError as err:
+        raise ScenarioError(str(path), "<file>", str(path), f"cannot be read: {err.strerror}") from None
+    except UnicodeDecodeError as err:
+        raise ScenarioError(str(path), "<file>", str(path),
+                            f"is not a text file (not UTF-8 at byte {err.start})") from None
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(str(path), "<file>", str(path), f"is not valid TOML: {err}") from None
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import queue
+import signal
 import time
 from dataclasses import dataclass, field
 
@@ -29,6 +30,8 @@ log = logging.getLogger("jettison.coordinator")
 
 STATUS_PERIOD_S = 0.5
 LEAVE_TIMEOUT_S = 10.0
+INTERRUPTED_LEAVE_S = 1.0  # stopped by a signal: the launcher stops the rest within 3 s
+FAILED_LEAVE_S = 2.0  # the launcher waits 4 s for the coordinator to name a failure
 INITIAL_STEP = -1  # the initial stage: outputs at t_start (dt = 0) before step 0
 NOT_DONE = -2
 
@@ -128,7 +131,27 @@ class Coordinator:
         except RunFailure as err:
             log.error("run failed: %s", err)
             self._publish_status("failed", error=str(err))
+            # Stay a moment: the final status must reach the recorder before our token's
+            # loss does (which it may overtake), and the recorder then drains and leaves.
+            self.finished = True
+            self._await_leaves(FAILED_LEAVE_S)
             return 1
+        except (SystemExit, KeyboardInterrupt) as stop:
+            return self._interrupted(stop)
+
+    def _interrupted(self, stop: BaseException) -> int:
+        """A signal (SIGTERM or SIGINT, from the launcher or a user) stops the run: the final
+        status says so, so that everyone leaves and the recorder finishes its file."""
+        code = stop.code if isinstance(stop, SystemExit) and isinstance(stop.code, int) else 130
+        try:
+            cause = f"interrupted by {signal.Signals(code - 128).name}"
+        except ValueError:
+            cause = "interrupted"
+        log.error("run %s", cause)
+        self._publish_status("interrupted", error=cause)
+        self.finished = True  # from now on a participant that goes is one that was told to
+        self._await_leaves(INTERRUPTED_LEAVE_S)
+        return code
 
     # -- Admission: everyone joins, is ready, and hears everyone else.
     def _admit(self) -> None:
@@ -159,10 +182,10 @@ class Coordinator:
         self.steps_done = n + 1
         self._publish_status("running", every=STATUS_PERIOD_S)
 
-    def _await_leaves(self) -> None:
+    def _await_leaves(self, timeout_s: float = LEAVE_TIMEOUT_S) -> None:
         """Stay (and so stay alive) until everyone has left, so that lingering observers
         such as the recorder can finish; a participant failing now still counts."""
-        deadline = time.monotonic() + LEAVE_TIMEOUT_S
+        deadline = time.monotonic() + timeout_s
         try:
             while not self.roster.joined <= self.left and time.monotonic() < deadline:
                 self._pump(0.1)
@@ -253,7 +276,7 @@ class Coordinator:
             self.ledger.counts[suffix] = self.ledger.counts.get(suffix, 0) + 1
         elif what == "leave":
             self.left.add(name)
-            if message["reason"] != "completed" and name in self.roster.expected:
+            if message["reason"] != "completed" and name in self.roster.expected and not self.finished:
                 raise RunFailure(f"participant {name!r} left: {message['reason']}")
 
     # -- Checks on arrival.

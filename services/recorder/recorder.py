@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import logging
 import platform
+import threading
 import time
 from importlib import metadata
 from pathlib import Path
@@ -31,7 +32,11 @@ log = logging.getLogger("jettison.recorder")
 
 VERSIONED = ("jettison", "eclipse-zenoh", "msgpack", "mcap", "numpy", "scipy", "numba", "dartpy",
              "gmsh")
-CHUNK_BYTES = 256 * 1024  # small chunks: less is lost if the recorder itself is killed
+CHUNK_BYTES = 256 * 1024  # the largest chunk; FLUSH_S closes one sooner
+# A chunk is written when closed: every FLUSH_S the open one is closed and the file flushed,
+# so that a recorder killed outright (SIGKILL) loses at most the last FLUSH_S of messages.
+FLUSH_S = 0.5
+FINAL_STATES = ("completed", "failed", "interrupted")
 QUIET_NS = 300_000_000  # after the end, 0.3 s without a message means nothing is in flight
 
 
@@ -60,7 +65,11 @@ class Recorder(Participant):
         self.received: dict[str, int] = {}
         self.rejected: dict[str, int] = {}
         self.expected: dict[str, int] | None = None
+        self.final_state: str | None = None
         self.last_received_ns = 0
+        # The flusher thread and the runner's thread share the writer.
+        self.lock = threading.Lock()
+        self.stop_flushing = threading.Event()
 
     def setup(self, run: RunContext) -> None:
         self.run = run
@@ -70,8 +79,20 @@ class Recorder(Participant):
         self.writer.start(profile="jettison", library=f"jettison-recorder {software_versions()['jettison']}")
         self.writer.add_metadata("scenario", {"json": json.dumps(run.scenario), "run_id": run.run_id})
         self.writer.add_metadata("software", software_versions())
+        self.writer.flush()
+        threading.Thread(target=self._flush_periodically, name="recorder-flush", daemon=True).start()
+
+    def _flush_periodically(self) -> None:
+        while not self.stop_flushing.wait(FLUSH_S):
+            with self.lock:
+                if self.writer is not None:
+                    self.writer.flush()
 
     def on_sample(self, suffix: str, payload: bytes) -> None:
+        with self.lock:
+            self._record(suffix, payload)
+
+    def _record(self, suffix: str, payload: bytes) -> None:
         received_ns = self.last_received_ns = time.time_ns()
         message = messages.decode(payload)
         channel = self._channel(suffix, message.get("schema", ""))
@@ -79,16 +100,18 @@ class Recorder(Participant):
         self.writer.add_message(channel, log_time=received_ns, data=payload,
                                 publish_time=int(message.get("sent_ns", received_ns)),
                                 sequence=self.received[suffix])
-        if suffix == topics.STATUS and message["state"] in ("completed", "failed"):
+        if suffix == topics.STATUS and message["state"] in FINAL_STATES:
             self.expected = dict(message["published"])
+            self.final_state = message["state"]
 
     def on_rejected(self, suffix: str, payload: bytes, reason: str) -> None:
         """Keep the bytes as received, apart from the run's data (rejected/<key>)."""
         received_ns = self.last_received_ns = time.time_ns()
         kept = f"{REJECTED}{suffix}"
-        self.rejected[suffix] = self.rejected.get(suffix, 0) + 1
-        self.writer.add_message(self._channel(kept, ""), log_time=received_ns, data=payload,
-                                publish_time=received_ns, sequence=self.rejected[suffix])
+        with self.lock:
+            self.rejected[suffix] = self.rejected.get(suffix, 0) + 1
+            self.writer.add_message(self._channel(kept, ""), log_time=received_ns, data=payload,
+                                    publish_time=received_ns, sequence=self.rejected[suffix])
 
     def _channel(self, suffix: str, schema_name: str) -> int:
         if suffix not in self.channel_ids:
@@ -113,14 +136,22 @@ class Recorder(Participant):
 
     def settled(self) -> bool:
         """Every counted message is in, and the bus has been quiet for a moment: observers
-        (monitors) publish outside the lockstep and nobody counts their messages."""
+        (monitors) publish outside the lockstep and nobody counts their messages. After a
+        failure or an interruption a quiet bus is enough: a dead participant's last
+        message never comes, and the completeness record names what is missing."""
         quiet = time.time_ns() - self.last_received_ns > QUIET_NS
-        return self.expected is not None and not self.missing() and quiet
+        whole = self.final_state in ("failed", "interrupted") or not self.missing()
+        return self.expected is not None and whole and quiet
 
     def teardown(self, status: str) -> None:
         self.close(status)
 
     def close(self, status: str) -> None:
+        self.stop_flushing.set()
+        with self.lock:
+            self._close(status)
+
+    def _close(self, status: str) -> None:
         if self.writer is None:
             return
         missing = self.missing()
