@@ -19,6 +19,12 @@ def add_run(sub) -> None:
     p.add_argument("--out", help="run directory (default runs/<name>-<timestamp>/)")
     p.add_argument("--no-aero", action="store_true", help="leave the aerodynamics out")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--live", action="store_true",
+                   help="serve the run to Foxglove as it goes (ws://127.0.0.1:PORT, jettison[foxglove])")
+    p.add_argument("--live-port", type=int, metavar="N",
+                   help="the live view's port (default 8765; implies --live)")
+    p.add_argument("--live-wait", action="store_true",
+                   help="with --live: start the run once a Foxglove client subscribes")
     p.set_defaults(func=cmd_run)
 
 
@@ -40,11 +46,15 @@ def add_service(sub) -> None:
 
 
 def cmd_run(args) -> int:
-    from jettison.launcher import Launcher
+    from jettison.launcher import Launcher, LiveOptions
     from jettison.report_text import print_summary
 
     path = args.scenario or builtin_scenario_path("standard")
-    launcher = Launcher(path, args.out, args.no_aero, show_progress=not args.quiet)
+    live = None
+    if args.live or args.live_port is not None or args.live_wait:
+        live = LiveOptions(args.live_port if args.live_port is not None else LiveOptions.port,
+                           args.live_wait)
+    launcher = Launcher(path, args.out, args.no_aero, show_progress=not args.quiet, live=live)
     result = launcher.run()
     print_summary(result.summary, result.run_dir)
     return result.exit_code

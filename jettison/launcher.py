@@ -16,6 +16,7 @@ import json
 import os
 import queue
 import signal
+import socket
 import subprocess
 import sys
 import threading
@@ -35,6 +36,43 @@ from .tools.progress import Progress
 
 AFTER_COORDINATOR_S = 15.0  # the others leave right after the final status
 FAILURE_NOTICE_S = 4.0  # a participant's death reaches the coordinator within ~1 s
+RUN_DIR_ENV = "JETTISON_RUN_DIR"  # set for every service the launcher starts
+LIVE_HOST = "127.0.0.1"  # the live view listens on this machine only
+
+
+@dataclass(frozen=True)
+class LiveOptions:
+    """`jettison run --live`: the live view's port, and whether the run waits for a viewer."""
+
+    port: int = 8765
+    wait: bool = False
+
+    @property
+    def url(self) -> str:
+        return f"ws://{LIVE_HOST}:{self.port}"
+
+    def env(self) -> dict[str, str]:
+        """The live service's settings (services/live/participant.py reads them)."""
+        return {"JETTISON_LIVE_HOST": LIVE_HOST, "JETTISON_LIVE_PORT": str(self.port),
+                "JETTISON_LIVE_WAIT": "1" if self.wait else "0"}
+
+
+def check_live(live: LiveOptions) -> None:
+    """Before anything starts: the SDK is installed and the port can be listened on."""
+    if not 1 <= live.port <= 65535:
+        raise ValueError(f"--live-port {live.port}: must be a port number, 1 to 65535")
+    try:
+        import foxglove  # noqa: F401  (the optional extra `foxglove`)
+    except ImportError:
+        raise ValueError("jettison run --live needs the foxglove SDK: "
+                         "pip install 'jettison[foxglove]'") from None
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind((LIVE_HOST, live.port))
+        except OSError as err:
+            raise ValueError(f"--live-port {live.port}: {LIVE_HOST}:{live.port} cannot be listened on "
+                             f"({err.strerror}); pick another port") from None
 
 
 @dataclass
@@ -96,9 +134,12 @@ def service_command(*args: str) -> list[str]:
 
 class Launcher:
     def __init__(self, scenario_path: str | Path, out: str | Path | None = None,
-                 no_aero: bool = False, show_progress: bool = True):
+                 no_aero: bool = False, show_progress: bool = True, live: LiveOptions | None = None):
         self.scenario_path = Path(scenario_path).resolve()
         self.scenario = load_scenario(self.scenario_path)  # errors before any process starts
+        self.live = live
+        if live is not None:
+            check_live(live)
         if no_aero:
             self.scenario = without_aero(self.scenario)
         self.no_aero = no_aero
@@ -115,10 +156,12 @@ class Launcher:
         self.progress = Progress(stream=sys.stdout, redraw_s=0.0, log_every=0.1)
 
     # -- Processes.
-    def _start(self, name: str, args: list[str]) -> None:
+    def _start(self, name: str, args: list[str], extra_env: dict[str, str] | None = None) -> None:
         log_path = self.run_dir / "logs" / f"{name}.log"
         log = open(log_path, "wb")
-        env = {**os.environ, "PYTHONUNBUFFERED": "1", "PYTHONPATH": absolute_pythonpath()}
+        # JETTISON_RUN_DIR: where a service writes files of its own (the CFD's volume snapshots).
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", "PYTHONPATH": absolute_pythonpath(),
+               RUN_DIR_ENV: str(self.run_dir.resolve()), **(extra_env or {})}
         popen = subprocess.Popen(service_command(*args), stdout=log, stderr=subprocess.STDOUT,
                                  cwd=self.run_dir, env=env, start_new_session=True)
         self.processes.append(Process(name, popen, log_path))
@@ -136,8 +179,13 @@ class Launcher:
             else:
                 print(f"waiting for {name!r}: start it with `jettison service {name} "
                       f"--run-id {self.run_id} --connect {endpoint}`", flush=True)
-        self._start("coordinator", ["coordinator", *common, "--listen", endpoint,
-                                    "--observer", "recorder"])
+        observers = ["--observer", "recorder"]
+        if self.live is not None:  # awaited before step 0, so that the viewer sees the run from t0
+            self._start("live", ["live", *common, *connect], self.live.env())
+            observers += ["--observer", "live"]
+            print(f"live view: open Foxglove and connect to {self.live.url}"
+                  + (" (the run starts when it subscribes)" if self.live.wait else ""), flush=True)
+        self._start("coordinator", ["coordinator", *common, "--listen", endpoint, *observers])
 
     def _terminate_all(self) -> None:
         """Stop everyone in order, the recorder last, once it has drained (teardown.py)."""

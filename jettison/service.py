@@ -12,7 +12,9 @@ from jettison.interface.participant import Participant, run_participant
 from jettison.scenario import load_scenario
 from jettison.services import BUILTIN
 
-RECORDER_NICENESS = 5
+# Yield the CPU to the solvers: the recorder only has to keep up, not lead; the live view
+# (a viewer, which may drop what it cannot draw) yields to the recorder too.
+NICENESS = {"recorder": 5, "live": 10}
 
 
 class ServiceError(ValueError):
@@ -75,11 +77,11 @@ def run_service(name: str, *, scenario_path: str | None, run_id: str | None,
             raise ServiceError("the coordinator needs --scenario FILE")
         from jettison.services.coordinator.coordinator import Coordinator
         return Coordinator(scenario, run_id, observers or [], listen, connect).run()
+    if name in NICENESS:
+        os.nice(NICENESS[name])
     if name == "recorder":
         from jettison.services.recorder.recorder import Recorder
 
-        # Yield the CPU to the solvers: the recorder only has to keep up, not lead.
-        os.nice(RECORDER_NICENESS)
         participant: Participant = Recorder(Path(out or f"{run_id}.mcap"))
     else:
         participant = load_class(participant_entry(name, scenario, entry))()

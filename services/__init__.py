@@ -11,4 +11,5 @@ BUILTIN = {
     "closed_form_point_mass": "jettison.services.pointmass.participant:ClosedFormPointMass",
     "aero_table": "jettison.services.aero_table.provider:AeroTableProvider",
     "clearance_monitor": "jettison.services.clearance_monitor.monitor:ClearanceMonitor",
+    "live": "jettison.services.live.participant:LiveView",  # jettison run --live: Foxglove, as it goes
 }

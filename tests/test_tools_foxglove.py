@@ -7,7 +7,7 @@ from collections import Counter, defaultdict
 
 import numpy as np
 import pytest
-from foxglove import messages as fm
+from foxglove_schemas import sdk_class
 from mcap.reader import make_reader
 from tools_runs import short_standard_run, still_state, write_run
 
@@ -18,19 +18,6 @@ from jettison.tools.foxglove.mesh import revolution_mesh
 from jettison.tools.runfile import read_scenario
 
 
-def _sdk_class(name: str):
-    """The protobuf message class of `foxglove.<name>` built from the SDK's own schema
-    definition (its FileDescriptorSet), independent of what the export stored."""
-    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
-
-    schema = getattr(fm, name.split(".", 1)[1]).get_schema()
-    assert schema.encoding == "protobuf"
-    pool = descriptor_pool.DescriptorPool()
-    for file in descriptor_pb2.FileDescriptorSet.FromString(schema.data).file:
-        pool.Add(file)
-    return message_factory.GetMessageClass(pool.FindMessageTypeByName(name)), schema
-
-
 def _exported(path):
     """topic -> [(log_time, message decoded with the SDK's classes)]; every channel's
     schema is the SDK's own, byte for byte."""
@@ -38,7 +25,7 @@ def _exported(path):
     with open(path, "rb") as f:
         for schema, channel, msg in make_reader(f).iter_messages(log_time_order=True):
             if schema.name not in classes:
-                classes[schema.name] = _sdk_class(schema.name)
+                classes[schema.name] = sdk_class(schema.name)
             cls, sdk_schema = classes[schema.name]
             assert channel.message_encoding == "protobuf" and schema.encoding == "protobuf"
             assert schema.data == sdk_schema.data, f"{channel.topic}: not the SDK's {schema.name}"

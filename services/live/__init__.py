@@ -1,0 +1,1 @@
+"""The live view: the run in Foxglove as it goes (`jettison run --live`)."""
