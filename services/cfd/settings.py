@@ -35,6 +35,7 @@ from .limiters import LIMITERS
 from .mesh.presets import PRESETS
 from .mesh.raw import SYMMETRY_AXES
 from .time.predictors import PREDICTORS
+from .time.schemes import STEADY_SCHEMES
 
 # The ways the flow follows the bodies in one coupling step (coupled/flow.py, advance).
 COUPLINGS = ("dual_time", "quasi_steady")
@@ -80,8 +81,8 @@ class OperatorSettings:
 
 @dataclass(frozen=True)
 class SteadySettings:
-    scheme: str = setting("lusgs", choices=("lusgs", "explicit"),
-                          doc="pseudo-time scheme: implicit LU-SGS or SSP-RK3 (time/explicit.py)")
+    scheme: str = setting("lusgs", choices=STEADY_SCHEMES,
+                          doc="pseudo-time scheme: LU-SGS, SSP-RK3 or block implicit (time/schemes.py)")
     cfl: float = setting(20.0, positive, doc="pseudo-time CFL after the ramp")
     cfl_start: float = setting(2.0, positive, doc="first pseudo-time CFL")
     cfl_growth: float = setting(1.1, at_least(1.0), doc="CFL factor per iteration")
@@ -97,6 +98,13 @@ class SteadySettings:
                                                doc="... but only past this drop")
     first_order_iterations: int = setting(0, non_negative, doc="start-up iterations at first order")
     report_every: int = setting(10, at_least(1), doc="a residual line every N iterations")
+    block_cfl: float = setting(1.0e3, positive, doc="block: pseudo-time CFL after the ramp")
+    block_cfl_growth: float = setting(1.1, at_least(1.0), doc="block: CFL factor per iteration")
+    block_sweeps: int = setting(2, at_least(1), doc="block: symmetric Gauss–Seidel passes per iteration")
+    block_first_order_drop: float = setting(
+        2.0, non_negative, unit="orders", doc="block: first order until the residual dropped this much")
+    block_freeze_after: int = setting(
+        25, non_negative, doc="block: freeze the limiter after N second-order iterations (0: never)")
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""Steady solves: local time stepping, implicit LU-SGS (default) or explicit SSP-RK3.
+"""Steady solves: local time stepping, implicit LU-SGS (default), block implicit or SSP-RK3.
 
 Each iteration: R = R(U); local dt_i = CFL V_i / S_i with S_i = sum_f lambda_f A_f;
 LU-SGS with D_i = S_i (1/CFL + omega/2) gives dU; U += a dU, with a <= 1 per cell so
@@ -9,6 +9,15 @@ Once the drop passes `freeze_limiter_drop`, or the residual has stalled (less th
 0.1 order gained in `freeze_limiter_stall` iterations), the limiter values are frozen,
 so that limiter chatter does not stall convergence at shocks. The first
 `first_order_iterations` run at first order (a robust start for strong transients).
+
+scheme = "block" (time/block.py) solves (S_i/(CFL c_i) I + dR1/dU) dU = -R with the
+first-order flux Jacobian and a per-cell CFL factor c_i (halved where the update
+oscillates). Its CFL grows by block_cfl_growth per iteration to block_cfl. It starts
+at first order (whose Jacobian it has exactly: nearly Newton) until the residual has
+dropped block_first_order_drop orders, then runs second order with the limiter live
+for block_freeze_after iterations and frozen after that: with the live limiter the
+block scheme stalls near 2 orders on the standard case (limiter chatter in the
+core-booster gap), as LU-SGS would at its CFL without freezing at 3 orders.
 """
 
 from __future__ import annotations
@@ -19,6 +28,7 @@ import numpy as np
 
 from ..euler.residual import SpatialOperator
 from ..settings import SteadySettings
+from .block import BlockImplicitUpdate
 from .explicit import ssp_rk3_step
 from .implicit import ImplicitUpdate
 
@@ -44,16 +54,22 @@ class SteadySolver:
         settings = settings or SteadySettings()  # None: the declared defaults
         self.op = op
         self.settings = settings
-        self.update = ImplicitUpdate(op, settings.lusgs_omega, settings.max_change)
+        if settings.scheme == "block":
+            self.block = BlockImplicitUpdate(op, settings.block_sweeps, settings.max_change)
+        else:
+            self.update = ImplicitUpdate(op, settings.lusgs_omega, settings.max_change)
         self.R = np.zeros((op.mesh.n_cells, 5))
         self.clipped = False
         self.limiter_frozen = False
         self.may_freeze = True
         self.norm_at_freeze = np.inf
+        # block: first order until block_first_order_drop, then the iteration it ended
+        self.first_order_phase = settings.scheme == "block" and settings.block_first_order_drop > 0.0
+        self.second_order_from: int | None = None if self.first_order_phase else 0
 
     def _mode(self, iteration: int) -> dict:
         """How R(U) reconstructs at this iteration: first order during the start-up."""
-        start_up = iteration < self.settings.first_order_iterations
+        start_up = iteration < self.settings.first_order_iterations or self.first_order_phase
         return {"order": 1 if start_up else None, "freeze_limiter": self.limiter_frozen}
 
     def _residual(self, U: np.ndarray, iteration: int) -> None:
@@ -69,8 +85,18 @@ class SteadySolver:
             return density_residual_norm(self.R, op.mesh.cell_volume)
         self._residual(U, iteration)
         norm = density_residual_norm(self.R, op.mesh.cell_volume)
-        self.clipped = self.update(U, self.R, op.spectral * (1.0 / cfl + 0.5 * s.lusgs_omega))
+        if s.scheme == "block":
+            self.clipped = self.block(U, self.R, op.spectral / cfl)
+        else:
+            self.clipped = self.update(U, self.R, op.spectral * (1.0 / cfl + 0.5 * s.lusgs_omega))
         return norm
+
+    def _next_cfl(self, cfl: float) -> float:
+        """The next iteration's CFL: grown geometrically to its cap, halved (down to
+        cfl_start) where the update had to be clipped to stay physical."""
+        s = self.settings
+        growth, cap = (s.block_cfl_growth, s.block_cfl) if s.scheme == "block" else (s.cfl_growth, s.cfl)
+        return max(s.cfl_start, 0.5 * cfl) if self.clipped else min(cfl * growth, cap)
 
     def solve(self, U: np.ndarray, progress=None) -> SteadyResult:
         s = self.settings
@@ -89,10 +115,22 @@ class SteadySolver:
                 progress(f"iter {it:5d}  cfl {cfl:9.2f}  res_rho {norm:.4e}  drop {drop:5.2f}")
             if drop >= s.residual_drop or not np.isfinite(norm):
                 break
-            self._update_limiter_freeze(result, s, norm)
-            # Back off where the update had to be clipped to stay physical.
-            cfl = max(s.cfl_start, 0.5 * cfl) if self.clipped else min(cfl * s.cfl_growth, s.cfl)
+            if not self.first_order_phase:  # no limiter to freeze before second order
+                self._update_limiter_freeze(result, s, norm)
+            if s.scheme == "block":
+                self._steer_block(it, drop, norm)
+            cfl = self._next_cfl(cfl)
         return result
+
+    def _steer_block(self, it: int, drop: float, norm: float) -> None:
+        """block: end the first-order start-up at its drop; freeze the limiter
+        block_freeze_after second-order iterations later."""
+        s = self.settings
+        if self.first_order_phase and drop >= s.block_first_order_drop:
+            self.first_order_phase, self.second_order_from = False, it + 1
+        elif (self.second_order_from is not None and s.block_freeze_after and self.may_freeze
+              and not self.limiter_frozen and it + 1 - self.second_order_from >= s.block_freeze_after):
+            self.limiter_frozen, self.norm_at_freeze = True, norm
 
     def _update_limiter_freeze(self, result: SteadyResult, s: SteadySettings, norm: float) -> None:
         """Freeze the limiter once it is done (below); thaw it for good if the residual
