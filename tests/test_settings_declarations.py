@@ -32,7 +32,7 @@ NON_DEFAULT = {
     "freeze_limiter_stall_drop": "1.25", "first_order_iterations": "12", "report_every": "7",
     "dual_cfl": "250.0", "dual_subiterations": "9", "dual_drop": "3.5", "dual_gradient_every": "2",
     "dual_predictor": '"extrapolate"', "coupling": '"quasi_steady"', "quasi_steady_iterations": "4",
-    "field_every": "3", "steady_cache": "false",
+    "field_every": "3", "volume_every": "4", "steady_cache": "false",
 }
 
 

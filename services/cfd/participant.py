@@ -10,6 +10,8 @@ step (t -> t + dt): the mesh follows the poses of state/<body> at t + dt, the fl
   wall faces its whole-body force (N) and moment about its current CM (N m), world.
 Also published: field/cfd/surface_pressure and field/cfd/slice_z0 (jettison.Field,
 triangle surfaces: docs/interface.md) every `field_every` steps and at t0;
+written, with `volume_every` > 0: the flow in the cells at t0 and every N steps as
+ParaView files in the run directory (cfd_volume.pvd, coupled/volume.py);
 events/cfd: a "remesh" event per remesh (detail: when, cells,
 mass/momentum/energy_error, points_outside, volume_change_m3, wall_s, count) and,
 at the last step, a "cfd_timing" event (detail: cfd_s, motion_s, remesh_s, steady_s,
@@ -26,6 +28,7 @@ from jettison.interface import messages, topics
 from jettison.interface.participant import Inputs, Participant, ParticipantError, RunContext
 
 from .coupled.flow import CoupledFlow
+from .coupled.volume import VolumeSeries, run_directory
 from .settings import CfdSettings
 from .steady_case.cache import load_steady, steady_key, store_steady
 
@@ -66,7 +69,11 @@ class CfdParticipant(Participant):
         self.poses = initial_poses(scenario)
         self.flow = CoupledFlow(scenario, lambda p, box: generate_mesh(scenario, self.preset, p, box),
                                 self.poses, run.dt, self.settings)
-        self.cache_key = steady_key(self.flow.moving.raw, scenario["flow"], scenario["cfd"])
+        # Writing volume snapshots changes nothing of the flow: the same steady cache entry.
+        steady_cfd = {k: v for k, v in scenario["cfd"].items() if k != "volume_every"}
+        self.cache_key = steady_key(self.flow.moving.raw, scenario["flow"], steady_cfd)
+        every = self.settings.coupled.volume_every
+        self.volumes = VolumeSeries(run_directory(), every) if every else None
         log.info("cfd: %d cells (%s)", self.flow.mesh.n_cells, self.preset)
 
     def initial_outputs(self, t: float, inputs: Inputs) -> dict:
@@ -85,6 +92,7 @@ class CfdParticipant(Participant):
         self.steady_record = record
         out = self._loads(self.poses)
         out.update(self._fields())
+        self._write_volume(t, -1)
         out[topics.events(SOURCE)] = [messages.make(
             "jettison.Event", kind="steady", name=SOURCE, event_t=t, bodies=[],
             detail={**record, "cells": flow.mesh.n_cells})]
@@ -102,6 +110,8 @@ class CfdParticipant(Participant):
         every = self.settings.coupled.field_every
         if every and n % every == 0:
             out.update(self._fields())
+        if self.volumes is not None and self.volumes.due(n):
+            self._write_volume(t + dt, n - 1)
         remeshes += self.flow.finish_step()
         events = [messages.make("jettison.Event", kind="remesh", name=SOURCE, event_t=t + dt,
                                 bodies=[], detail=r) for r in remeshes]
@@ -119,6 +129,14 @@ class CfdParticipant(Participant):
                                                force_world=np.asarray(v["force"]),
                                                moment_world=np.asarray(v["moment"]))
                 for b, v in loads.items()}
+
+    def _write_volume(self, t: float, step: int) -> None:
+        """The cells at the current node positions, before a deferred remesh."""
+        if self.volumes is None:
+            return
+        flow = self.flow
+        self.volumes.write(t, step, flow.moving.ale.nodes, flow.mesh.tets, flow.U, flow.free_stream,
+                           flow.moving.remeshes)
 
     def _fields(self) -> dict:
         out = {}

@@ -125,6 +125,9 @@ class CoupledSettings:
                             doc="flow per coupling step: ALE dual time or quasi-steady iterations")
     quasi_steady_iterations: int = setting(5, at_least(1), doc="iterations per step (quasi_steady)")
     field_every: int = setting(50, non_negative, doc="field/cfd/* every N steps (0: t0 only)")
+    volume_every: int = setting(
+        0, non_negative, doc="volume snapshots every N steps and at t0 (cfd_volume.pvd in the run "
+                             "directory, coupled/volume.py; 0: none)")
     steady_cache: bool = setting(True, doc="reuse a converged t0 flow (steady_case/cache.py)")
 
 
