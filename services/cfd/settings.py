@@ -117,6 +117,8 @@ class DualTimeSettings:
         5, at_least(1), doc="sub-iterations per recomputation of gradients and limiter")
     dual_predictor: str = setting("previous", choices=tuple(PREDICTORS),
                                   doc="start of the sub-iterations (time/predictors.py)")
+    dual_scheme: str = setting("lusgs", choices=("lusgs", "block"),
+                               doc="sub-iteration update: LU-SGS or block implicit (time/block.py)")
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,8 @@ Each physical step solves the unsteady residual to a stated drop:
   R*(U) = V (3 U - 4 U^n + U^{n-1}) / (2 dt) + R(U) = 0   (BDF2; the first step BDF1:
   R* = V (U - U^n)/dt + R(U)),
 by pseudo-time LU-SGS iterations whose diagonal adds the physical-time term:
-  D_i = S_i (1/CFL + omega/2) + c V_i / dt,  c = 3/2 (BDF2) or 1 (BDF1).
+  D_i = S_i (1/CFL + omega/2) + c V_i / dt,  c = 3/2 (BDF2) or 1 (BDF1);
+with dual_scheme = "block" by block-implicit ones (time/block.py), sigma_i = S_i/CFL + c V_i/dt.
 Sub-iterations stop when RMS(R*_rho / V) has dropped by `dual_drop` orders
 below its value at the first sub-iteration, or after `dual_subiterations`
 (`dual_drop`, `dual_subiterations`, `dual_cfl`: [cfd] keys, settings.py).
@@ -28,6 +29,7 @@ from numba import njit, prange
 
 from ..euler.residual import SpatialOperator
 from ..settings import DualTimeSettings, SteadySettings
+from .block import BlockImplicitUpdate
 from .implicit import ImplicitUpdate
 from .steady import density_residual_norm
 
@@ -61,7 +63,10 @@ class DualTimeStepper:
         steady = steady or SteadySettings()  # None: the declared defaults
         self.op = op
         self.settings, self.dt, self.omega = settings, dt, steady.lusgs_omega
-        self.update = ImplicitUpdate(op, steady.lusgs_omega, steady.max_change)
+        if settings.dual_scheme == "block":
+            self.block = BlockImplicitUpdate(op, steady.block_sweeps, steady.max_change)
+        else:
+            self.update = ImplicitUpdate(op, steady.lusgs_omega, steady.max_change)
         self.previous = None  # U^{n-1}
         self.time = 0.0
         self.R = np.zeros_like(U)
@@ -101,8 +106,11 @@ class DualTimeStepper:
             drop = float(np.log10(norm0 / max(norm, 1e-300)))
             if drop >= s.dual_drop:
                 break
-            diagonal = op.spectral * (1.0 / s.dual_cfl + 0.5 * self.omega) + c * op.mesh.cell_volume / self.dt
-            self.update(U, Rstar, diagonal)
+            physical = c * op.mesh.cell_volume / self.dt
+            if s.dual_scheme == "block":
+                self.block(U, Rstar, op.spectral / s.dual_cfl + physical)
+            else:
+                self.update(U, Rstar, op.spectral * (1.0 / s.dual_cfl + 0.5 * self.omega) + physical)
         else:  # no break: U was updated after the last residual; face fluxes of U^{n+1}
             op.residual(U, R, lagged_gradients=True)
         self.previous = Un
