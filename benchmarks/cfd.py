@@ -1,6 +1,8 @@
 """CFD solver benchmark on the standard case's mesh (half domain, t = 0 poses).
 
-Prints: cells; time per pseudo-iteration (residual + LU-SGS update) and per cell and
+Prints: cells; time per pseudo-iteration (residual + the scenario's implicit update:
+config/standard.toml names the block scheme; benchmarks/steady.py compares it with
+LU-SGS) and per cell and
 iteration; the kernels' share, and beside them the residual with the four-face-neighbour
 gradient stencil as the baseline (cheaper, but its scheme is unstable on tetrahedra:
 docs/numerics.md); memory per cell (tracemalloc peak of the solver's
@@ -63,7 +65,7 @@ def main() -> None:
     R = solver.R
     t_res = _timed(lambda: op.residual(U, R), 10)
     t_iter = _timed(lambda: solver.iterate(U, 2.0), 10)
-    print(f"residual {t_res * 1e3:.1f} ms, LU-SGS + update {(t_iter - t_res) * 1e3:.1f} ms, "
+    print(f"residual {t_res * 1e3:.1f} ms, {steady.scheme} update {(t_iter - t_res) * 1e3:.1f} ms, "
           f"iteration {t_iter * 1e3:.1f} ms = {t_iter / cells * 1e9:.0f} ns per cell")
     face = SpatialOperator(mesh, fs, dataclasses.replace(settings.operator, gradient_stencil="face"))
     t_face = _timed(lambda: face.residual(U, R), 10)

@@ -33,6 +33,8 @@ NON_DEFAULT = {
     "dual_cfl": "250.0", "dual_subiterations": "9", "dual_drop": "3.5", "dual_gradient_every": "2",
     "dual_predictor": '"extrapolate"', "coupling": '"quasi_steady"', "quasi_steady_iterations": "4",
     "field_every": "3", "volume_every": "4", "steady_cache": "false",
+    "block_cfl": "250.0", "block_cfl_growth": "1.2", "block_sweeps": "3", "block_first_order_drop": "1.5",
+    "block_freeze_after": "30", "dual_scheme": '"block"',
 }
 
 

@@ -11,6 +11,16 @@ the code that uses it, and the scenario loader validates [cfd] against their fie
 Allowed names come from the registries of the variants (flux/, limiters/, ...).
 Light: imports no numerics, so that the scenario loader may import it.
 
+Why config/standard.toml says scheme = "block" (the code's default stays "lusgs"): on
+the standard case it reaches 6 orders in 136 iterations on draft (LU-SGS: 1319) and 189
+on coarse (LU-SGS: 5.9 orders at 2500), 5-7 times faster in wall time, with axial
+forces within 0.05 % of LU-SGS's (benchmarks/steady.py; docs/numerics.md). As the
+default for every scenario it failed tests/test_aero_table_cfd.py's midpoint check
+(booster Mz 732 N m off against 598 allowed), which LU-SGS at that test's 100
+iterations passes: not yet understood, so not yet the default. block_cfl = 100: 300
+was 15-20 % faster on both meshes, but 1000 diverged on coarse (a slowly growing
+base-wake mode with the limiter frozen), so 100 keeps a margin for finer meshes.
+
 Why 5 dual-time sub-iterations with the gradients of the step's start: on the standard
 case (draft mesh, steps 0-300 against 40 sub-iterations) the booster side force errs
 by 2.2 % on average (10 sub-iterations with fresh gradients: 0.5 %, 3: 4.1 %), at 40 %
@@ -82,10 +92,10 @@ class OperatorSettings:
 @dataclass(frozen=True)
 class SteadySettings:
     scheme: str = setting("lusgs", choices=STEADY_SCHEMES,
-                          doc="pseudo-time scheme: LU-SGS, SSP-RK3 or block implicit (time/schemes.py)")
-    cfl: float = setting(20.0, positive, doc="pseudo-time CFL after the ramp")
+                          doc="pseudo-time scheme: LU-SGS, block implicit or SSP-RK3 (time/schemes.py)")
+    cfl: float = setting(20.0, positive, doc="lusgs, explicit: pseudo-time CFL after the ramp")
     cfl_start: float = setting(2.0, positive, doc="first pseudo-time CFL")
-    cfl_growth: float = setting(1.1, at_least(1.0), doc="CFL factor per iteration")
+    cfl_growth: float = setting(1.1, at_least(1.0), doc="lusgs, explicit: CFL factor per iteration")
     iterations: int = setting(1000, non_negative, doc="steady iterations at most")
     residual_drop: float = setting(6.0, non_negative, unit="orders", doc="density residual drop to stop at")
     lusgs_omega: float = setting(1.0, at_least(1.0), doc="LU-SGS spectral radius factor ω")
@@ -98,7 +108,7 @@ class SteadySettings:
                                                doc="... but only past this drop")
     first_order_iterations: int = setting(0, non_negative, doc="start-up iterations at first order")
     report_every: int = setting(10, at_least(1), doc="a residual line every N iterations")
-    block_cfl: float = setting(1.0e3, positive, doc="block: pseudo-time CFL after the ramp")
+    block_cfl: float = setting(100.0, positive, doc="block: pseudo-time CFL after the ramp")
     block_cfl_growth: float = setting(1.1, at_least(1.0), doc="block: CFL factor per iteration")
     block_sweeps: int = setting(2, at_least(1), doc="block: symmetric Gauss–Seidel passes per iteration")
     block_first_order_drop: float = setting(

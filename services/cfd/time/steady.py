@@ -1,10 +1,11 @@
 """Steady solves: local time stepping, implicit LU-SGS (default), block implicit or SSP-RK3.
 
 Each iteration: R = R(U); local dt_i = CFL V_i / S_i with S_i = sum_f lambda_f A_f;
-LU-SGS with D_i = S_i (1/CFL + omega/2) gives dU; U += a dU, with a <= 1 per cell so
-that rho and p change by at most `max_change` (relative) and stay positive. CFL ramps geometrically
-from cfl_start to cfl. Convergence is measured on the RMS of the density residual
-R_rho / V (kg/(m³ s)); `residual_drop` is log10 of its first over its current value.
+scheme = "lusgs": LU-SGS with D_i = S_i (1/CFL + omega/2) gives dU; U += a dU, with
+a <= 1 per cell so that rho and p change by at most `max_change` (relative) and stay
+positive. CFL ramps geometrically from cfl_start to cfl. Convergence is measured on
+the RMS of the density residual R_rho / V (kg/(m³ s)); `residual_drop` is log10 of
+its first over its current value.
 Once the drop passes `freeze_limiter_drop`, or the residual has stalled (less than
 0.1 order gained in `freeze_limiter_stall` iterations), the limiter values are frozen,
 so that limiter chatter does not stall convergence at shocks. The first
