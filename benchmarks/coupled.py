@@ -9,7 +9,8 @@ bus time (stepping wall time not spent in either participant's step), the number
 remeshes and the sub-iterations per step. Last line: one JSON object.
     python benchmarks/coupled.py                          # coarse, full 1.1 s
     python benchmarks/coupled.py --t-end 0.1 --preset draft
-Options: --coupling dual_time|quasi_steady, --subiterations N (dual time, per step).
+Options: --coupling dual_time|quasi_steady, --subiterations N (dual time, per step),
+--scheme lusgs|block (t0), --dual-scheme lusgs|block (the sub-iterations).
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ T_END_FULL = 1.1
 def scenario_text(args) -> str:
     n = args.subiterations
     subiterations = "" if n is None else f"dual_subiterations = {n}\nquasi_steady_iterations = {n}\n"
+    schemes = "".join(f'{key} = "{value}"\n' for key, value in (("scheme", args.scheme),
+                                                                 ("dual_scheme", args.dual_scheme)) if value)
     return f"""extends = "{STANDARD}"
 [run]
 name = "bench-coupled"
@@ -42,7 +45,7 @@ preset = "{args.preset}"
 coupling = "{args.coupling}"
 {subiterations}field_every = 50
 steady_cache = {str(args.cache).lower()}
-"""
+{schemes}"""
 
 
 def parts_from_recording(mcap: Path) -> dict:
@@ -77,6 +80,8 @@ def main() -> None:
     parser.add_argument("--subiterations", type=int, default=None,
                         help="per step (default: the scenario's, services/cfd/coupled/settings.py)")
     parser.add_argument("--cache", action="store_true", help="reuse a cached steady t0 flow")
+    parser.add_argument("--scheme", default=None, help="t0 steady scheme (default: the scenario's)")
+    parser.add_argument("--dual-scheme", default=None, help="dual-time update (default: the scenario's)")
     parser.add_argument("--out", default=None, help="keep the run folder here (default: a temporary one)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:

@@ -57,9 +57,10 @@ def test_bad_cfd_keys_are_refused_by_the_loader_naming_file_and_key(tmp_path, ke
 def test_standard_case_converges_six_orders_on_the_draft_mesh():
     """Regression for the stall at 2.5 orders the face-neighbour gradients gave (their
     unlimited scheme is unstable on tetrahedra: docs/numerics.md). With the vertex
-    stencil the second-order LU-SGS solve drops the density residual 6 orders; the
-    draft mesh needs about 1300 iterations, so 2000 leaves room for round-off-level
-    differences between machines without hiding a stall (which sits below 3 orders).
+    stencil the second-order solve drops the density residual 6 orders; the draft mesh
+    needs about 140 iterations of the standard case's block scheme (1300 of LU-SGS), so
+    2000 leaves room for round-off-level differences between machines without hiding a
+    stall (which sits below 3 orders).
     At convergence the two boosters, mirror images, carry mirror-image side forces: the
     draft mesh is not symmetric in y, so to the discretisation error, which at a
     converged state is a few percent of the side force (it was 70 % at the stall)."""

@@ -15,9 +15,10 @@ Why config/standard.toml says scheme = "block" (the code's default stays "lusgs"
 the standard case it reaches 6 orders in 136 iterations on draft (LU-SGS: 1319) and 189
 on coarse (LU-SGS: 5.9 orders at 2500), 5-7 times faster in wall time, with axial
 forces within 0.05 % of LU-SGS's (benchmarks/steady.py; docs/numerics.md). As the
-default for every scenario it failed tests/test_aero_table_cfd.py's midpoint check
-(booster Mz 732 N m off against 598 allowed), which LU-SGS at that test's 100
-iterations passes: not yet understood, so not yet the default. block_cfl = 100: 300
+default for every scenario it fails tests/test_aero_table_cfd.py's midpoint check
+(booster Mz 732 N m off against 598 allowed), and so does LU-SGS converged to 6 orders
+(730 against 592): that check holds for the 100 unconverged LU-SGS iterations it runs,
+so the code default waits until it is revisited. block_cfl = 100: 300
 was 15-20 % faster on both meshes, but 1000 diverged on coarse (a slowly growing
 base-wake mode with the limiter frozen), so 100 keeps a margin for finer meshes.
 
