@@ -162,6 +162,23 @@ def _ramp_solve(scheme, nx=40, ny=34):
     return result, np.sum(p[sel] * mesh.face_area[sel]) / np.sum(mesh.face_area[sel]), op.W.copy()
 
 
+def test_a_drop_reached_at_first_order_does_not_end_the_solve():
+    """residual_drop (1 order) below block_first_order_drop (2): the solve goes on past
+    the first-order start-up and stops on a second-order residual, so that the answer
+    is of the configured order (a first-order one would silently pass the drop)."""
+    patches = {side: Patch(side, "farfield") for side in ("xmin", "xmax", "ymax")}
+    patches["ymin"] = Patch("ramp", "wall", "ramp")
+    raw = box_mesh((20, 16, 1), (LENGTH, HEIGHT, LENGTH / 20), patches=patches, mapping=_ramp, jitter=0.1)
+    mesh = build_fv_mesh(raw)
+    fs = FreeStream(1.0, np.array([MACH * np.sqrt(GAMMA), 0.0, 0.0]), 1.0, GAMMA, 1.0)
+    op = SpatialOperator(mesh, fs, OperatorSettings(venkat_k=5.0))
+    U = np.tile(fs.conservative(), (mesh.n_cells, 1))
+    solver = SteadySolver(op, SteadySettings(scheme="block", iterations=400, residual_drop=1.0))
+    result = solver.solve(U)
+    assert result.residual_drop >= 1.0 and not solver.first_order_phase
+    assert solver.second_order_from is not None and result.iterations >= solver.second_order_from
+
+
 @pytest.mark.slow
 def test_block_scheme_converges_the_oblique_shock_to_the_lusgs_answer():
     """Both schemes reach 6 orders, the block one in under half of LU-SGS's iterations

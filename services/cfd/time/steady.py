@@ -114,7 +114,9 @@ class SteadySolver:
             result.iterations, result.residual_drop = it, drop
             if progress is not None and (it % s.report_every == 0 or drop >= s.residual_drop):
                 progress(f"iter {it:5d}  cfl {cfl:9.2f}  res_rho {norm:.4e}  drop {drop:5.2f}")
-            if drop >= s.residual_drop or not np.isfinite(norm):
+            # A drop reached in the block scheme's first-order start-up does not end the
+            # solve: the answer must be the configured order's.
+            if (drop >= s.residual_drop and not self.first_order_phase) or not np.isfinite(norm):
                 break
             if not self.first_order_phase:  # no limiter to freeze before second order
                 self._update_limiter_freeze(result, s, norm)
