@@ -11,7 +11,8 @@ import os
 
 import numpy as np
 import pytest
-from intruder import forged, pids_of, run_with_intruder
+from intruder import forged, run_with_intruder
+from processes import pids_of
 from tools_runs import ROOT, short_standard_run, still_state
 
 from jettison import summary as summary_mod

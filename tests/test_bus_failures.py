@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
+from processes import pids_of, wait_for
 
 from jettison.interface.mcap_reader import read_messages, read_metadata
 
@@ -24,28 +25,8 @@ def jettison(*args: str, **kw) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, **kw)
 
 
-def pids_of(*words: str) -> list[int]:
-    """Processes whose command line holds every word."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-        except OSError:
-            continue
-        if all(w in cmdline for w in words):
-            found.append(int(entry.name))
-    return found
 
 
-def wait_for(predicate, timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def test_killed_participant_ends_the_run(tmp_path):

@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
-from intruder import pids_of
+from processes import pids_of, wait_for
 
 from jettison.interface.mcap_reader import is_complete, read_messages, read_metadata
 
@@ -35,19 +35,12 @@ def _start(scenario: Path, out: Path) -> subprocess.Popen:
                             env=env, text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
 
 
-def _wait_for(predicate, timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
 
 
 def _under_way(out: Path, scenario: Path, min_bytes: int = 20_000) -> None:
     mcap = out / "run.mcap"
-    assert _wait_for(lambda: pids_of("jettison", "service slow", str(scenario)), 60)
-    assert _wait_for(lambda: mcap.exists() and mcap.stat().st_size > min_bytes, 60), "no steps recorded"
+    assert wait_for(lambda: pids_of("jettison", "service slow", str(scenario)), 60)
+    assert wait_for(lambda: mcap.exists() and mcap.stat().st_size > min_bytes, 60), "no steps recorded"
 
 
 def _strict_json(path: Path) -> dict:
@@ -66,7 +59,7 @@ def test_a_signal_to_jettison_run_stops_every_service_within_3_s(tmp_path, signu
     assert len(pids_of("jettison", "service", str(scenario))) == 4  # recorder, 2 participants, coordinator
     os.kill(launcher.pid, signum)
     sent = time.monotonic()
-    gone = _wait_for(lambda: not pids_of("jettison", "service", str(scenario)), 10)
+    gone = wait_for(lambda: not pids_of("jettison", "service", str(scenario)), 10)
     stopped_after = time.monotonic() - sent
     output, _ = launcher.communicate(timeout=60)
     assert gone and stopped_after < 3.0, (stopped_after, output)

@@ -17,6 +17,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from processes import wait_for
+
 from jettison.interface import messages, topics, transport
 
 PERIOD_S = 0.05
@@ -28,13 +30,6 @@ def forged(schema: str, run_id: str, sender: str, step: int = 0, t: float = 0.0,
     return messages.encode(messages.stamp(messages.make(schema, **fields), run_id, sender, step, t))
 
 
-def _wait_for(predicate, timeout: float) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
 
 
 def run_with_intruder(scenario: Path, out: Path, payloads: Callable[[str], list[tuple[str, bytes]]],
@@ -51,7 +46,7 @@ def run_with_intruder(scenario: Path, out: Path, payloads: Callable[[str], list[
     reader = threading.Thread(target=lambda: output.append(proc.stdout.read()), daemon=True)
     reader.start()
     bus = out / "bus.json"
-    assert _wait_for(bus.exists, 60), "the run never wrote bus.json"
+    assert wait_for(bus.exists, 60), "the run never wrote bus.json"
     info = json.loads(bus.read_text())
     running = threading.Event()
 
@@ -78,17 +73,3 @@ def run_with_intruder(scenario: Path, out: Path, payloads: Callable[[str], list[
     reader.join(timeout=10)
     return subprocess.CompletedProcess(args, proc.returncode, "".join(output)), put
 
-
-def pids_of(*words: str) -> list[int]:
-    """Processes whose command line holds every word."""
-    found = []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-        except OSError:
-            continue
-        if all(w in cmdline for w in words):
-            found.append(int(entry.name))
-    return found
