@@ -150,6 +150,7 @@ class Launcher:
         self.processes: list[Process] = []
         self.status_queue: queue.SimpleQueue = queue.SimpleQueue()
         self.last_status: dict | None = None
+        self.started_s = time.monotonic()  # reset when the processes start
         self.stop_signal: int | None = None
         self.interruptible = False  # a signal raises Interrupted only while the run goes
         # A status comes at most every 0.5 s: draw each; into a log, one every 10 % (or 30 s).
@@ -211,7 +212,8 @@ class Launcher:
             self.last_status = status
             if self.show_progress:
                 state = self.last_status["state"]
-                self.progress.show(progress_line(self.last_status), self.last_status["progress"],
+                line = progress_line(self.last_status, time.monotonic() - self.started_s)
+                self.progress.show(line, self.last_status["progress"],
                                    state, final=state in ("completed", "failed", "interrupted"))
 
     # -- The run.
@@ -223,7 +225,7 @@ class Launcher:
         # Anyone may attach an observer to the live run with these two values.
         (self.run_dir / "bus.json").write_text(json.dumps({"run_id": self.run_id,
                                                            "connect": endpoint}))
-        started = time.monotonic()
+        started = self.started_s = time.monotonic()
         with signals_interrupt(self), transport.open_session(connect=[endpoint]) as session:
             sub = session.declare_subscriber(topics.key(self.run_id, topics.STATUS), self._on_status)
             try:
@@ -311,11 +313,15 @@ def absolute_pythonpath() -> str:
     return os.pathsep.join(str(Path(p).resolve()) for p in parts)
 
 
-def progress_line(status: dict) -> str:
+def progress_line(status: dict, elapsed_s: float | None = None) -> str:
+    """The run's status in one line; before the first step is done (the initial stage,
+    e.g. a CFD's t = 0 steady flow) it says so, with the time spent, instead of 0 %."""
     state, p, eta = status["state"], status["progress"], status["eta_s"]
     line = f"[{state}] t = {status['t']:.4f} s of {status['t_end']:g} s ({100 * p:5.1f} %)"
     if state == "running" and eta >= 0:
         line += f", about {eta:.0f} s left"
+    elif state == "running" and p == 0.0 and elapsed_s is not None:
+        line += f", initial stage (t = 0 outputs, e.g. the steady flow): {elapsed_s:.0f} s"
     if status["error"]:
         line += f": {status['error']}"
     return line

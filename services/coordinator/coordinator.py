@@ -24,6 +24,7 @@ import zenoh
 
 from jettison.interface import join, messages, topics, transport, writers
 
+from .eta import stepping_eta_s
 from .schedule import Ledger, StepTimes, stages_of
 
 log = logging.getLogger("jettison.coordinator")
@@ -72,7 +73,7 @@ class Coordinator:
         self.ledger = Ledger()
         self.done: dict[str, int] = {}
         self.last_status_s = 0.0
-        self.started_s = 0.0
+        self.stepping_started_s = 0.0  # when step 0 began: the ETA is from the stepping rate
         self.step_index = 0
         self.steps_done = 0
         self.left: set[str] = set()
@@ -118,8 +119,8 @@ class Coordinator:
             # Statuses before everyone was connected may not have reached the recorder.
             self.ledger.counts.pop(topics.STATUS, None)
             self._publish_status("running")
-            self.started_s = time.monotonic()
             self._step(INITIAL_STEP)  # everyone's outputs at t_start, before step 0
+            self.stepping_started_s = time.monotonic()
             for n in range(self.times.count):
                 self.step_index = n
                 self._step(n)
@@ -206,8 +207,8 @@ class Coordinator:
         done = self.steps_done
         if progress is None:
             progress = done / self.times.count
-        elapsed = now - self.started_s if self.started_s else 0.0
-        eta = elapsed * (1.0 - progress) / progress if progress > 0 else -1.0
+        stepping_s = now - self.stepping_started_s if self.stepping_started_s else 0.0
+        eta = stepping_eta_s(stepping_s, done, self.times.count) if self.stepping_started_s else -1.0
         roster = self._roster_entries()
         body = messages.make("jettison.RunStatus", state=state, t_end=self.times.t_end,
                              progress=progress, eta_s=eta, error=error, roster=roster,
