@@ -6,7 +6,9 @@ velocity are the CM's relative to the reference body (the core where there is on
 else the world) in that body's frame, angular_velocity the body rates (p, q, r) in
 rad/s in the body's own frame, all at the final time; min_clearance {"A-B":
 {value, t}}; recording {complete, messages, skipped}; timing {<participant>_s: wall
-time spent in its steps}; remeshes (the number of remesh events).
+time spent in its steps, initial_stage_s, stepping_s, bus_s, and for a CFD run cfd_t0_s,
+cfd_flow_s, cfd_mesh_motion_s, cfd_remesh_s (see `timing`)}; remeshes (the number of
+remesh events).
 
 `steps` counts the steps every stepping participant finished (a failed step is not
 one). The file is strict JSON (`to_json`): a figure that is not finite (a run that
@@ -33,7 +35,7 @@ WORLD_STATE = {"position_world": np.zeros(3), "velocity_world": np.zeros(3),
 
 def _collect(mcap_path: Path) -> dict:
     found = {"states": {}, "events": [], "clearance": {}, "done": {}, "count": 0,
-             "compute_s": {}, "skipped": {}}
+             "compute_s": {}, "skipped": {}, "initial_s": {}, "sent_ns": [], "cfd_timing": {}}
     for rec in read_messages(mcap_path, skipped=found["skipped"]):
         found["count"] += 1
         m, suffix = rec.message, rec.suffix
@@ -41,15 +43,44 @@ def _collect(mcap_path: Path) -> dict:
             found["states"][m["body"]] = m
         elif topics.matches("events/*", suffix):
             found["events"].append({"t": m["event_t"], "kind": m["kind"], "name": m["name"]})
+            if m["kind"] == "cfd_timing":
+                found["cfd_timing"] = m["detail"]
         elif topics.matches("clearance/*", suffix):
             best = found["clearance"].get(m["pair"])
             if best is None or m["distance"] < best["value"]:
                 found["clearance"][m["pair"]] = {"value": m["distance"], "t": m["t"]}
         elif topics.matches("participants/*/done", suffix):
-            name = suffix.split("/")[1]
-            found["compute_s"][name] = found["compute_s"].get(name, 0.0) + m["compute_s"]
-            found["done"].setdefault(name, set()).add(m["step"])
+            _count_done(found, suffix.split("/")[1], m)
     return found
+
+
+def _count_done(found: dict, name: str, done: dict) -> None:
+    found["compute_s"][name] = found["compute_s"].get(name, 0.0) + done["compute_s"]
+    found["done"].setdefault(name, set()).add(done["step"])
+    if done["step"] < 0:
+        found["initial_s"][name] = done["compute_s"]
+    else:
+        found["sent_ns"].append(done["sent_ns"])
+
+
+def timing(found: dict) -> dict:
+    """Wall time inside each participant's steps (`<name>_s`, the initial stage included),
+    and the split of the run: the initial stage (the slowest participant's, e.g. the t0
+    flow), the stepping's wall time, the part of it in no participant's step (bus and
+    waiting), and the CFD's own parts (flow, mesh motion, and mesh generation: the t0 mesh,
+    made in setup, and the remeshes; from its timing event)."""
+    out = {f"{name}_s": round(v, 3) for name, v in sorted(found["compute_s"].items())}
+    sent = found["sent_ns"]
+    if sent:
+        stepping = (max(sent) - min(sent)) / 1e9
+        in_steps = sum(found["compute_s"].values()) - sum(found["initial_s"].values())
+        out.update(initial_stage_s=round(max(found["initial_s"].values(), default=0.0), 3),
+                   stepping_s=round(stepping, 3), bus_s=round(max(stepping - in_steps, 0.0), 3))
+    cfd = found["cfd_timing"]
+    if cfd:
+        out.update(cfd_t0_s=cfd["steady_s"], cfd_flow_s=cfd["cfd_s"], cfd_mesh_motion_s=cfd["motion_s"],
+                   cfd_remesh_s=cfd["remesh_s"])
+    return out
 
 
 def steps_finished(done: dict[str, set[int]]) -> int:
@@ -91,8 +122,7 @@ def build(mcap_path: Path, scenario: dict, status: str, error: str, wall_s: floa
     out["min_clearance"] = found["clearance"]
     out["recording"] = {"complete": is_complete(mcap_path), "messages": found["count"],
                         "skipped": found["skipped"]}
-    # Wall time inside each participant's steps; the rest of the run is start-up and the bus.
-    out["timing"] = {f"{name}_s": round(v, 3) for name, v in sorted(found["compute_s"].items())}
+    out["timing"] = timing(found)
     out["remeshes"] = sum(1 for e in found["events"] if e["kind"] == "remesh")
     return out
 

@@ -133,6 +133,21 @@ def test_fields_and_timing_events(run):
     assert set(timing[0]["detail"]) >= {"cfd_s", "motion_s", "remesh_s", "steady_s", "remeshes"}
 
 
+def test_summary_timing_splits_the_run(run):
+    """Two clocks: the participant base times each step from outside (compute_s), the
+    CFD's timers the parts inside. The CFD's flow and mesh motion happen inside its
+    steps (its remesh time also holds the t0 mesh, made in setup), the t0 solve inside
+    the initial stage; the stepping's wall time is the steps' compute plus the time in
+    none of them (bus_s >= 0)."""
+    t = run.summary["timing"]
+    cfd_in_steps = t["cfd_s"] - t["initial_stage_s"]
+    assert t["cfd_flow_s"] + t["cfd_mesh_motion_s"] <= cfd_in_steps + 0.01
+    assert t["cfd_t0_s"] <= t["initial_stage_s"] + 0.001
+    in_steps = t["cfd_s"] + t["dynamics_s"] - t["initial_stage_s"]
+    assert t["bus_s"] >= 0.0 and t["stepping_s"] >= in_steps - 0.01
+    assert abs(t["stepping_s"] - max(in_steps + t["bus_s"], 0.0)) < 0.01
+
+
 def test_surface_field_integrates_to_the_published_loads(run, loads):
     """Reference: the loads message. The surface field is a triangle mesh of the walls
     (points, triangles ordered along the normal out of the fluid, the solver's pressure
