@@ -26,6 +26,8 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
+from jettison.launcher import last_line
+
 THREAD_VARIABLES = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
                     "MKL_NUM_THREADS", "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS",
                     "NUMEXPR_NUM_THREADS")
@@ -79,7 +81,7 @@ def run_case(task: Task) -> dict:
             code = subprocess.run(command, stdout=out, stderr=subprocess.STDOUT,
                                   env=thread_environment(task.threads), cwd=run_dir).returncode
         if code != 0:
-            error = f"jettison run exited with {code}: {_last_line(log)}"
+            error = f"jettison run exited with {code}: {last_line(log)}"
     except OSError as err:
         error = f"could not run the case: {err}"
     summary = _read_summary(run_dir / "summary.json")
@@ -99,14 +101,6 @@ def _read_summary(path: Path) -> dict | None:
         return json.loads(path.read_text())
     except (OSError, ValueError):
         return None
-
-
-def _last_line(path: Path) -> str:
-    try:
-        lines = [ln for ln in path.read_text(errors="replace").splitlines() if ln.strip()]
-    except OSError:
-        return ""
-    return lines[-1] if lines else ""
 
 
 def run_local(tasks: list[Task], slots: int) -> Iterator[dict]:

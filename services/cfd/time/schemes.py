@@ -3,7 +3,7 @@
   lusgs     matrix-free LU-SGS, scalar diagonal (time/lusgs.py, time/implicit.py)
   explicit  SSP-RK3 with local time steps (time/explicit.py), for comparison
   block     first-order flux Jacobian in 5x5 blocks, symmetric block Gauss–Seidel,
-            CFL by switched evolution relaxation (time/block.py)
+            CFL ramped to block_cfl and halved per cell where updates reverse (time/block.py)
 time/steady.py maps each name to its update. Imports nothing, so that the scenario
 loader may offer the names.
 """
