@@ -9,6 +9,9 @@ import pytest
 
 from jettison.scenario import ScenarioError, builtin_scenario_path, load_scenario
 from jettison.services.cfd.steady_case import add_cli, run_steady
+from jettison.services.cfd.time.settled import loads_change
+
+BOOSTER_LENGTH_M = 10.5  # nose cone 1.5 m + cylinder 9 m (config/standard.toml)
 
 
 def _standard(**cfd):
@@ -23,7 +26,9 @@ def test_run_steady_reports_whole_body_loads_on_the_half_domain():
     the mirror makes Fz, Mx and My vanish identically (exact, up to round-off)."""
     lines = []
     result = run_steady(_standard(iterations=3, report_every=1), "draft", progress=lines.append)
-    assert set(result) == {"cells", "iterations", "residual_drop", "wall_s", "mesh_s", "loads"}
+    assert set(result) == {"cells", "iterations", "residual_drop", "stopped_on", "loads_change", "wall_s",
+                           "mesh_s", "loads"}
+    assert result["stopped_on"] == "cap"
     assert result["iterations"] == 3 and any("res_rho" in line for line in lines)
     assert set(result["loads"]) == {"core", "booster_right", "booster_left"}
     for body in result["loads"].values():
@@ -70,8 +75,24 @@ def test_standard_case_converges_six_orders_on_the_draft_mesh():
     Gauss–Seidel sweeps visit a cell before its mirror): measured 2e-5 of the side
     force and 4e-6 of the axial force at 6 orders (it was 70 % at the stall, and a
     few percent on the unmirrored mesh)."""
-    result = run_steady(_standard(iterations=2000, report_every=500), "draft", progress=lambda _l: None)
-    assert result["residual_drop"] >= 6.0
+    result = run_steady(_standard(iterations=2000, report_every=500, loads_tolerance=0.0), "draft",
+                        progress=lambda _l: None)
+    assert result["residual_drop"] >= 6.0 and result["stopped_on"] == "residual"
     right, left = (np.array(result["loads"][b]["force"]) for b in ("booster_right", "booster_left"))
     assert abs(right[1] + left[1]) < 1e-3 * abs(right[1])
     assert abs(right[0] - left[0]) < 1e-3 * abs(right[0])
+    _the_loads_stop_gives_the_converged_boosters_loads(result)
+
+
+def _the_loads_stop_gives_the_converged_boosters_loads(converged: dict) -> None:
+    """The default stop (time/settled.py: the free bodies' loads within 1e-3 over 50
+    iterations) ends the draft solve before 6 orders with the boosters' loads of the
+    6-order flow within that tolerance (loads_change's measure); the core, fixed, is not
+    watched."""
+    stopped = run_steady(_standard(iterations=2000, report_every=500), "draft", progress=lambda _l: None)
+    assert stopped["stopped_on"] == "loads" and stopped["iterations"] < converged["iterations"]
+    tolerance = load_scenario(builtin_scenario_path("standard"))["cfd"]["loads_tolerance"]
+    for body in ("booster_right", "booster_left"):
+        samples = [np.array([r["loads"][body]["force"] + r["loads"][body]["moment"]])
+                   for r in (stopped, converged)]
+        assert loads_change(samples, np.array([BOOSTER_LENGTH_M])) <= tolerance, body

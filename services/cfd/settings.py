@@ -122,6 +122,13 @@ class SteadySettings:
         2.0, non_negative, unit="orders", doc="block: first order until the residual dropped this much")
     block_freeze_after: int = setting(
         25, non_negative, doc="block: freeze the limiter after N second-order iterations (0: never)")
+    loads_tolerance: float = setting(
+        1.0e-3, non_negative, doc="also stop once the free bodies' loads changed by at most this "
+                                  "(relative) over loads_window (time/settled.py; 0: residual only)")
+    loads_window: int = setting(50, at_least(1), doc="iterations the loads must have settled over")
+    loads_every: int = setting(5, at_least(1), doc="iterations between samples of the loads")
+    loads_min_drop: float = setting(2.0, non_negative, unit="orders",
+                                    doc="no loads stop before the residual dropped this much")
 
 
 @dataclass(frozen=True)

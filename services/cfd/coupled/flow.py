@@ -31,7 +31,8 @@ from ..motion.watch import Decision, WatchSettings
 from ..settings import CfdSettings
 from ..time.ale_dual import AleDualTimeStepper
 from ..time.implicit import ImplicitUpdate
-from ..time.steady import SteadySolver
+from ..time.settled import monitor_for
+from ..time.steady import SteadySolver, steady_record
 
 
 @dataclass
@@ -87,10 +88,11 @@ class CoupledFlow:
         """Steady flow on the t0 mesh from the free stream (or from U as set); progress and
         watch as in SteadySolver.solve."""
         started = time.perf_counter()
-        result = SteadySolver(self.op, self.settings.steady).solve(self.U, progress=progress, watch=watch)
+        loads = monitor_for(self.op, self.scenario, self.settings.steady)
+        result = SteadySolver(self.op, self.settings.steady).solve(self.U, progress, watch, loads)
         self.refresh()  # face fluxes of the converged U, limiter fresh
         self.timers.steady_s += time.perf_counter() - started
-        return {"iterations": result.iterations, "residual_drop": round(result.residual_drop, 3)}
+        return steady_record(result)
 
     def refresh(self) -> None:
         """Face fluxes (hence wall pressure) of the current U, e.g. after loading a cache."""

@@ -20,7 +20,8 @@ from ..euler.residual import SpatialOperator
 from ..mesh.finite_volume import build_fv_mesh
 from ..mesh.presets import PRESETS
 from ..settings import CfdSettings
-from ..time.steady import SteadySolver
+from ..time.settled import monitor_for
+from ..time.steady import SteadySolver, steady_record
 
 
 def body_moment_points(scenario: dict, mesh) -> dict[str, np.ndarray]:
@@ -38,11 +39,11 @@ def solve_steady_on_mesh(scenario: dict, raw_mesh, progress=print) -> dict:
     mesh = build_fv_mesh(raw_mesh, order_along=free_stream.velocity_world)
     op = SpatialOperator(mesh, free_stream, settings.operator)
     U = np.tile(free_stream.conservative(), (mesh.n_cells, 1))
-    result = SteadySolver(op, settings.steady).solve(U, progress=progress)
+    monitor = monitor_for(op, scenario, settings.steady)
+    result = SteadySolver(op, settings.steady).solve(U, progress=progress, loads=monitor)
     pressure = loads_pressure(mesh, op.face_flux, free_stream, settings.loads.base_pressure)
     loads = integrate_loads(mesh, pressure, free_stream.pressure, body_moment_points(scenario, mesh))
-    return {"cells": mesh.n_cells, "iterations": result.iterations,
-            "residual_drop": round(result.residual_drop, 3),
+    return {"cells": mesh.n_cells, **steady_record(result),
             "wall_s": round(time.perf_counter() - started, 3), "loads": loads}
 
 

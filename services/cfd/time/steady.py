@@ -19,6 +19,12 @@ dropped block_first_order_drop orders, then runs second order with the limiter l
 for block_freeze_after iterations and frozen after that: with the live limiter the
 block scheme stalls near 2 orders on the standard case (limiter chatter in the
 core-booster gap), as LU-SGS would at its CFL without freezing at 3 orders.
+
+Besides the residual drop and the cap, a solve given a LoadsMonitor (time/settled.py)
+stops once the free bodies' loads have settled (`loads_tolerance` over `loads_window`
+iterations), at second order and past `loads_min_drop` orders: a flow whose residual
+stalls (the medium mesh's unsteady base wake) ends when what the dynamics uses is done.
+SteadyResult.stopped_on says which ended it: "residual", "loads", "cap" or "diverged".
 """
 
 from __future__ import annotations
@@ -39,6 +45,15 @@ class SteadyResult:
     iterations: int
     residual_drop: float
     history: list[float] = field(default_factory=list)
+    stopped_on: str = "cap"
+    loads_change: float | None = None  # the loads' relative change over the last window
+
+
+def steady_record(result: SteadyResult) -> dict:
+    """What a run records of its steady solve (the steady event, the cache, cfd steady)."""
+    change = None if result.loads_change is None else float(f"{result.loads_change:.3g}")
+    return {"iterations": result.iterations, "residual_drop": round(result.residual_drop, 3),
+            "stopped_on": result.stopped_on, "loads_change": change}
 
 
 def density_residual_norm(R: np.ndarray, volume: np.ndarray) -> float:
@@ -99,11 +114,11 @@ class SteadySolver:
         growth, cap = (s.block_cfl_growth, s.block_cfl) if s.scheme == "block" else (s.cfl_growth, s.cfl)
         return max(s.cfl_start, 0.5 * cfl) if self.clipped else min(cfl * growth, cap)
 
-    def solve(self, U: np.ndarray, progress=None, watch=None) -> SteadyResult:
-        """Iterate U in place to the drop or the cap. progress(line): a residual line every
-        report_every iterations (a log); watch(iteration, drop): every iteration, for a
-        caller that reports the solve as it goes (interface/progress.py). Neither changes
-        the solve."""
+    def solve(self, U: np.ndarray, progress=None, watch=None, loads=None) -> SteadyResult:
+        """Iterate U in place to the drop, settled loads or the cap. progress(line): a
+        residual line every report_every iterations (a log); watch(iteration, drop): every
+        iteration, for a caller that reports the solve as it goes (interface/progress.py);
+        neither changes the solve. loads: a LoadsMonitor (time/settled.py) or None."""
         s = self.settings
         result = SteadyResult(0, 0.0)
         cfl = s.cfl_start
@@ -120,9 +135,7 @@ class SteadySolver:
                 progress(f"iter {it:5d}  cfl {cfl:9.2f}  res_rho {norm:.4e}  drop {drop:5.2f}")
             if watch is not None:
                 watch(it, drop)
-            # A drop reached in the block scheme's first-order start-up does not end the
-            # solve: the answer must be the configured order's.
-            if (drop >= s.residual_drop and not self.first_order_phase) or not np.isfinite(norm):
+            if self._stop(result, drop, norm, loads):
                 break
             if not self.first_order_phase:  # no limiter to freeze before second order
                 self._update_limiter_freeze(result, s, norm)
@@ -130,6 +143,29 @@ class SteadySolver:
                 self._steer_block(it, drop, norm)
             cfl = self._next_cfl(cfl)
         return result
+
+    def _stop(self, result: SteadyResult, drop: float, norm: float, loads) -> bool:
+        """Whether the solve ends here, and why (result.stopped_on). A drop or settled loads
+        in the block scheme's first-order start-up do not end it: the answer must be the
+        configured order's."""
+        if not np.isfinite(norm):
+            result.stopped_on = "diverged"
+            return True
+        if self.first_order_phase:
+            return False
+        if drop >= self.settings.residual_drop:
+            result.stopped_on = "residual"
+            return True
+        if loads is None:
+            return False
+        if drop < self.settings.loads_min_drop:
+            loads.reset()  # a window starts once the solve may stop on it
+            return False
+        settled = loads.settled(result.iterations)
+        result.loads_change = None if np.isinf(loads.change) else loads.change
+        if settled:
+            result.stopped_on = "loads"
+        return settled
 
     def _steer_block(self, it: int, drop: float, norm: float) -> None:
         """block: end the first-order start-up at its drop; freeze the limiter

@@ -1,0 +1,114 @@
+"""The steady solve's loads stop (services/cfd/time/settled.py): its measure of change,
+when it fires on a known convergence history, and that a flow stopped on its loads
+carries the loads of the flow converged on its residual."""
+
+from __future__ import annotations
+
+import numpy as np
+from test_cfd_block import GAMMA, HEIGHT, LENGTH, MACH, _ramp
+
+from jettison.services.cfd.euler.gas import FreeStream
+from jettison.services.cfd.euler.loads import integrate_loads, wall_pressure
+from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.mesh.boxmesh import box_mesh
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
+from jettison.services.cfd.mesh.raw import Patch
+from jettison.services.cfd.settings import OperatorSettings, SteadySettings
+from jettison.services.cfd.time.settled import LoadsMonitor, loads_change, watched_bodies
+from jettison.services.cfd.time.steady import SteadySolver
+
+
+def _sample(force, moment):
+    return np.array([list(force) + list(moment)], float)
+
+
+def test_the_change_is_the_largest_relative_distance_from_the_newest_sample():
+    """By hand: |F| = 5 (3, 4, 0), |M| = 10; an old sample 0.1 off in F_x and 0.3 in M_z
+    gives max(0.1 / 5, 0.3 / 10) = 0.03."""
+    newest = _sample((3.0, 4.0, 0.0), (0.0, 0.0, 10.0))
+    old = _sample((3.1, 4.0, 0.0), (0.0, 0.0, 10.3))
+    assert np.isclose(loads_change([old, newest], np.array([1.0])), 0.03, rtol=1e-12)
+
+
+def test_a_moment_near_zero_is_judged_against_a_tenth_of_the_force_times_the_length():
+    """A body at zero incidence: M ~ 1e-3 N m of noise; with |F| = 100 N and a length of
+    2 m the moment's scale is 0.1 * 100 * 2 = 20 N m, so a 0.2 N m swing is 1 %, not
+    the 20 000 % it would be against |M|."""
+    newest = _sample((100.0, 0.0, 0.0), (0.0, 0.0, 1e-3))
+    old = _sample((100.0, 0.0, 0.0), (0.0, 0.0, 0.2 + 1e-3))
+    assert np.isclose(loads_change([old, newest], np.array([2.0])), 0.01, rtol=1e-12)
+
+
+def test_the_monitor_fires_where_a_geometric_history_first_settles():
+    """Loads L_k = L (1 + a r^k): the change over a window W seen at iteration k (every
+    e-th sampled) is a r^(k-W) (1 - r^W) / (1 + a r^k); the monitor must fire at the
+    first sampled k >= W where that is within the tolerance, not before."""
+    a, r, window, every, tolerance = 0.3, 0.97, 50, 5, 1e-3
+    k = np.arange(0, 2000)
+    history = 1.0 + a * r ** k
+    closed_form = a * r ** (k - window) * (1.0 - r ** window) / history
+    expected = next(int(i) for i in k if i >= window and i % every == 0 and closed_form[i] <= tolerance)
+    state = {"k": 0}
+    monitor = LoadsMonitor(lambda: _sample((history[state["k"]] * 10.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+                           np.array([1.0]), tolerance, window, every)
+    fired = None
+    for i in k:
+        state["k"] = int(i)
+        if monitor.settled(int(i)):
+            fired = int(i)
+            break
+    assert fired == expected, (fired, expected)
+
+
+def test_a_reset_starts_the_window_again():
+    """A mode change (e.g. the residual falling back below loads_min_drop) forgets the
+    samples: constant loads settle again only a whole window after the reset."""
+    monitor = LoadsMonitor(lambda: _sample((1.0, 0.0, 0.0), (0.0, 0.0, 0.0)), np.array([1.0]), 1e-3, 20, 5)
+    assert [monitor.settled(i) for i in (0, 5, 10, 15, 20)] == [False] * 4 + [True]
+    monitor.reset()
+    assert [monitor.settled(i) for i in (25, 30, 35, 40, 45)] == [False] * 4 + [True]
+
+
+def test_the_watched_bodies_are_the_free_ones():
+    scenario = {"bodies": {"core": {"fixed": True}, "booster": {}}}
+    assert watched_bodies(scenario, {"core", "booster"}) == ["booster"]
+    assert watched_bodies({"bodies": {"core": {"fixed": True}}}, {"core"}) == ["core"]
+
+
+def _ramp_case():
+    patches = {side: Patch(side, "farfield") for side in ("xmin", "xmax", "ymax")}
+    patches["ymin"] = Patch("ramp", "wall", "ramp")
+    raw = box_mesh((30, 24, 1), (LENGTH, HEIGHT, LENGTH / 30), patches=patches, mapping=_ramp, jitter=0.1)
+    mesh = build_fv_mesh(raw)
+    fs = FreeStream(1.0, np.array([MACH * np.sqrt(GAMMA), 0.0, 0.0]), 1.0, GAMMA, 1.0)
+    op = SpatialOperator(mesh, fs, OperatorSettings(venkat_k=5.0))
+    return op, fs
+
+
+def _ramp_loads(op, fs) -> np.ndarray:
+    point = {"ramp": np.array([0.6, 0.0, 0.0])}
+    loads = integrate_loads(op.mesh, wall_pressure(op.mesh, op.face_flux), fs.pressure, point)["ramp"]
+    return np.array([loads["force"] + loads["moment"]])
+
+
+def test_a_solve_stopped_on_its_loads_has_the_loads_of_the_converged_flow():
+    """The 10° ramp (tests/test_cfd_block.py), block scheme. Converged on the residual to
+    8 orders, and stopped on its loads (tolerance 1e-3 over 30 iterations): the loads stop
+    ends the solve sooner, says so, and its ramp force and moment are within the
+    tolerance of the converged ones (the solve converges geometrically, faster than
+    halving per window, so what is left is below the last window's change)."""
+    tolerance = 1e-3
+    settings = SteadySettings(scheme="block", iterations=600, residual_drop=8.0)
+    op, fs = _ramp_case()
+    U = np.tile(fs.conservative(), (op.mesh.n_cells, 1))
+    converged = SteadySolver(op, settings).solve(U)
+    assert converged.stopped_on == "residual"
+    reference = _ramp_loads(op, fs)
+
+    op, fs = _ramp_case()
+    U = np.tile(fs.conservative(), (op.mesh.n_cells, 1))
+    monitor = LoadsMonitor(lambda: _ramp_loads(op, fs), np.array([LENGTH]), tolerance, 30, 5)
+    stopped = SteadySolver(op, settings).solve(U, loads=monitor)
+    assert stopped.stopped_on == "loads" and stopped.iterations < converged.iterations
+    assert stopped.residual_drop >= settings.loads_min_drop and stopped.loads_change <= tolerance
+    assert loads_change([_ramp_loads(op, fs), reference], np.array([LENGTH])) <= tolerance
