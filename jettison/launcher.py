@@ -42,7 +42,6 @@ from .tools.progress import Progress
 
 AFTER_COORDINATOR_S = 15.0  # the others leave right after the final status
 FAILURE_NOTICE_S = 4.0  # a participant's death reaches the coordinator within ~1 s
-RUN_DIR_ENV = "JETTISON_RUN_DIR"  # set for every service the launcher starts
 LIVE_HOST = "127.0.0.1"  # the live view listens on this machine only
 
 
@@ -183,7 +182,7 @@ class Launcher:
         log = open(log_path, "ab" if self.resumed is not None else "wb")  # a resume adds to it
         # JETTISON_RUN_DIR: where a service writes files of its own (the CFD's volume snapshots).
         env = {**os.environ, "PYTHONUNBUFFERED": "1", "PYTHONPATH": absolute_pythonpath(),
-               RUN_DIR_ENV: str(self.run_dir.resolve()), **(extra_env or {})}
+               checkpoint.RUN_DIR_ENV: str(self.run_dir.resolve()), **(extra_env or {})}
         popen = subprocess.Popen(service_command(*args), stdout=log, stderr=subprocess.STDOUT,
                                  cwd=self.run_dir, env=env, start_new_session=True)
         self.processes.append(Process(name, popen, log_path))

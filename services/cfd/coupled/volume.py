@@ -27,17 +27,16 @@ directory and says so in its log.
 from __future__ import annotations
 
 import logging
-import os
 from pathlib import Path
 
 import numpy as np
 
+from jettison.interface import checkpoint
 from jettison.tools.export_vtk.vtkxml import Attributes, write_collection, write_tetrahedra
 
 from ..euler.gas import FreeStream
 
 log = logging.getLogger("jettison.cfd")
-RUN_DIR_ENV = "JETTISON_RUN_DIR"
 SERIES = "cfd_volume"
 
 
@@ -55,11 +54,12 @@ def cell_fields(U: np.ndarray, free: FreeStream) -> dict[str, np.ndarray]:
 
 def run_directory() -> Path:
     """$JETTISON_RUN_DIR, else the current directory (named in the log)."""
-    given = os.environ.get(RUN_DIR_ENV)
-    if given:
-        return Path(given)
+    given = checkpoint.run_dir()
+    if given is not None:
+        return given
     here = Path.cwd()
-    log.info("cfd: %s is not set; volume snapshots go to the current directory %s", RUN_DIR_ENV, here)
+    log.info("cfd: %s is not set; volume snapshots go to the current directory %s",
+             checkpoint.RUN_DIR_ENV, here)
     return here
 
 
