@@ -54,9 +54,10 @@ def kernel_costs(solver: SteadySolver, U: np.ndarray) -> dict:
         costs["jacobian_ms"] = _timed(lambda: b.jacobians(U))
         costs["factor_ms"] = _timed(lambda: factor_diagonal(b.jac, sigma, m.cell_faces, m.cell_face_sign,
                                                              b.D, b.pivot))
+        k = b.blocks
         costs["sweeps_ms"] = _timed(lambda: block_gauss_seidel(
-            b.cell_order, R, b.jac, b.D, b.pivot, m.cell_neighbours, m.cell_faces, m.cell_face_sign,
-            b.sweeps, b.dU))
+            k.order, k.start, k.block_of, R, b.jac, b.D, b.pivot, m.cell_neighbours, m.cell_faces,
+            m.cell_face_sign, b.sweeps, b.dU, b.dU_start))
     return {k: round(v * 1e3, 2) for k, v in costs.items()}
 
 

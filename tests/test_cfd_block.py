@@ -143,7 +143,7 @@ def _ramp(points):
     return np.column_stack([x, floor + y * (HEIGHT - floor) / HEIGHT, z])
 
 
-def _ramp_solve(scheme, nx=40, ny=34):
+def _ramp_solve(scheme, nx=40, ny=34, sweep_blocks=1):
     """The 10° compression ramp of tests/test_cfd_wedge.py on a coarser mesh, second
     order HLLC + Venkatakrishnan (K = 5), to 6 orders."""
     patches = {side: Patch(side, "farfield") for side in ("xmin", "xmax", "ymax")}
@@ -153,7 +153,8 @@ def _ramp_solve(scheme, nx=40, ny=34):
     fs = FreeStream(1.0, np.array([MACH * np.sqrt(GAMMA), 0.0, 0.0]), 1.0, GAMMA, 1.0)
     op = SpatialOperator(mesh, fs, OperatorSettings(flux="hllc", limiter="venkatakrishnan", venkat_k=5.0))
     U = np.tile(fs.conservative(), (mesh.n_cells, 1))
-    settings = dataclasses.replace(SteadySettings(iterations=800, cfl=100.0), scheme=scheme)
+    settings = dataclasses.replace(SteadySettings(iterations=800, cfl=100.0), scheme=scheme,
+                                   sweep_blocks=sweep_blocks)
     result = SteadySolver(op, settings).solve(U)
     walls = np.nonzero(mesh.face_kind == 0)[0]
     x = mesh.face_centroid[walls, 0]

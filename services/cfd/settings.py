@@ -122,6 +122,9 @@ class SteadySettings:
         2.0, non_negative, unit="orders", doc="block: first order until the residual dropped this much")
     block_freeze_after: int = setting(
         25, non_negative, doc="block: freeze the limiter after N second-order iterations (0: never)")
+    sweep_blocks: int = setting(
+        1, at_least(1), doc="blocks of cells the implicit sweeps share among threads "
+                            "(time/sweep_blocks.py; 1: sequential sweeps)")
     loads_tolerance: float = setting(
         1.0e-3, non_negative, doc="also stop once the free bodies' loads changed by at most this "
                                   "(relative) over loads_window (time/settled.py; 0: residual only)")

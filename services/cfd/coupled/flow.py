@@ -79,7 +79,8 @@ class CoupledFlow:
         self.op = SpatialOperator(self.moving.mesh, self.free_stream, s.operator)
         self.stepper = AleDualTimeStepper(self.op, s.dual, self.dt, self.U, s.steady)
         # Only the quasi-steady coupling uses it: its streamwise cell order is a sort per mesh.
-        self.quasi_steady_update = (ImplicitUpdate(self.op, s.steady.lusgs_omega, s.steady.max_change)
+        self.quasi_steady_update = (ImplicitUpdate(self.op, s.steady.lusgs_omega, s.steady.max_change,
+                                                   s.steady.sweep_blocks)
                                     if s.coupled.coupling == "quasi_steady" else None)
         self.R = np.zeros_like(self.U)
 

@@ -14,8 +14,9 @@ The linear system is solved by `sweeps` symmetric block Gauss–Seidel passes (f
 then backward in the streamwise cell order, latest values of every neighbour, from
 dU = 0): one pass is block LU-SGS; supersonic flow is nearly solved by the forward
 pass. The diagonal blocks are LU-factorised once per step (partial pivoting).
-The kernels are allocation-free; the face Jacobians and the factorisation run in
-parallel, the sweeps are sequential by nature.
+The face Jacobians and the factorisation run in parallel, and so do the sweeps, by
+blocks of cells (sweep_blocks.py: Gauss–Seidel inside a block, the pass's starting
+values across blocks; one block is the sequential sweep).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from numba import njit, prange
 from ..euler.jacobian import face_jacobians
 from ..euler.residual import SpatialOperator
 from .implicit import _direction, relaxed_update
-from .lusgs import streamwise_order
+from .sweep_blocks import copy_or_zero, sweep_blocks
 
 
 @njit(cache=True, parallel=True)
@@ -84,32 +85,37 @@ def _lu5_solve(D, pivot, c, b, x, i):
         x[i, v] = b[v]
 
 
-@njit(cache=True)
-def block_gauss_seidel(order, R, jac, D, pivot, cell_neighbours, cell_faces, cell_face_sign, sweeps, dU):
+@njit(cache=True, parallel=True)
+def block_gauss_seidel(order, start, block_of, R, jac, D, pivot, cell_neighbours, cell_faces,
+                       cell_face_sign, sweeps, dU, dU_start):
     """`sweeps` symmetric block Gauss–Seidel passes on (D + O) dU = -R from dU = 0, where
     cell i's off-diagonal block towards the cell across face f is +J_R,f if i owns f,
-    -J_L,f otherwise."""
-    b = np.empty(5)
-    m = order.shape[0]
+    -J_L,f otherwise. The cell blocks of sweep_blocks.py run in parallel: a neighbour in
+    another block enters with its value at the start of the pass (dU_start)."""
     dU[:] = 0.0
     for _ in range(sweeps):
         for direction in range(2):
-            for idx in range(m):
-                i = order[idx] if direction == 0 else order[m - 1 - idx]
-                for v in range(5):
-                    b[v] = -R[i, v]
-                for s in range(4):
-                    j = cell_neighbours[i, s]
-                    if j < 0:
-                        continue
-                    f = cell_faces[i, s]
-                    side, sign = (1, 1.0) if cell_face_sign[i, s] > 0.0 else (0, -1.0)
-                    for r in range(5):
-                        acc = 0.0
-                        for k in range(5):
-                            acc += jac[f, side, r, k] * dU[j, k]
-                        b[r] -= sign * acc
-                _lu5_solve(D, pivot, i, b, dU, i)
+            copy_or_zero(dU, dU_start, False)
+            for blk in prange(start.shape[0] - 1):
+                b = np.empty(5)
+                first, end = start[blk], start[blk + 1]
+                for n in range(end - first):
+                    i = order[first + n] if direction == 0 else order[end - 1 - n]
+                    for v in range(5):
+                        b[v] = -R[i, v]
+                    for s in range(4):
+                        j = cell_neighbours[i, s]
+                        if j < 0:
+                            continue
+                        f = cell_faces[i, s]
+                        side, sign = (1, 1.0) if cell_face_sign[i, s] > 0.0 else (0, -1.0)
+                        x = dU if block_of[j] == blk else dU_start
+                        for r in range(5):
+                            acc = 0.0
+                            for k in range(5):
+                                acc += jac[f, side, r, k] * x[j, k]
+                            b[r] -= sign * acc
+                    _lu5_solve(D, pivot, i, b, dU, i)
 
 
 @njit(cache=True, parallel=True)
@@ -135,15 +141,16 @@ class BlockImplicitUpdate:
     """Block-implicit update on one operator's mesh: face Jacobians of the first-order
     flux at U, block Gauss–Seidel for dU, then the relaxed update of implicit.py."""
 
-    def __init__(self, op: SpatialOperator, sweeps: int, max_change: float):
+    def __init__(self, op: SpatialOperator, sweeps: int, max_change: float, blocks: int = 1):
         self.op, self.sweeps, self.max_change = op, sweeps, max_change
-        self.cell_order, _ = streamwise_order(op.mesh.cell_centroid, _direction(op))
+        self.blocks = sweep_blocks(op.mesh.cell_centroid, _direction(op), blocks)
         m, nf = op.mesh.n_cells, op.mesh.n_faces
         self.jac = np.zeros((nf, 2, 5, 5))
         self.D = np.zeros((m, 5, 5))
         self.pivot = np.zeros((m, 5), np.int64)
         self.dU = np.zeros((m, 5))
         self.dU_before = np.zeros((m, 5))
+        self.dU_start = np.zeros((m, 5))
         self.local = np.ones(m)  # per-cell CFL factor (adapt_local_cfl)
 
     def jacobians(self, U: np.ndarray) -> None:
@@ -157,8 +164,10 @@ class BlockImplicitUpdate:
         m = self.op.mesh
         self.jacobians(U)
         factor_diagonal(self.jac, sigma / self.local, m.cell_faces, m.cell_face_sign, self.D, self.pivot)
-        block_gauss_seidel(self.cell_order, R, self.jac, self.D, self.pivot, m.cell_neighbours,
-                           m.cell_faces, m.cell_face_sign, self.sweeps, self.dU)
+        k = self.blocks
+        block_gauss_seidel(k.order, k.start, k.block_of, R, self.jac, self.D, self.pivot,
+                           m.cell_neighbours, m.cell_faces, m.cell_face_sign, self.sweeps, self.dU,
+                           self.dU_start)
         return self.dU
 
     def __call__(self, U: np.ndarray, R: np.ndarray, sigma: np.ndarray) -> bool:

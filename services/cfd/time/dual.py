@@ -64,9 +64,9 @@ class DualTimeStepper:
         self.op = op
         self.settings, self.dt, self.omega = settings, dt, steady.lusgs_omega
         if settings.dual_scheme == "block":
-            self.block = BlockImplicitUpdate(op, steady.block_sweeps, steady.max_change)
+            self.block = BlockImplicitUpdate(op, steady.block_sweeps, steady.max_change, steady.sweep_blocks)
         else:
-            self.update = ImplicitUpdate(op, steady.lusgs_omega, steady.max_change)
+            self.update = ImplicitUpdate(op, steady.lusgs_omega, steady.max_change, steady.sweep_blocks)
         self.previous = None  # U^{n-1}
         self.time = 0.0
         self.R = np.zeros_like(U)

@@ -10,7 +10,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..euler.residual import SpatialOperator
-from .lusgs import lusgs_sweeps, streamwise_order
+from .lusgs import lusgs_sweeps
+from .sweep_blocks import sweep_blocks
 
 
 @njit(cache=True)
@@ -49,18 +50,20 @@ def relaxed_update(U, dU, gamma, max_change):
 class ImplicitUpdate:
     """LU-SGS + relaxed update on one operator's mesh, sweeping cells downstream first."""
 
-    def __init__(self, op: SpatialOperator, omega: float, max_change: float):
+    def __init__(self, op: SpatialOperator, omega: float, max_change: float, blocks: int = 1):
         self.op, self.omega, self.max_change = op, omega, max_change
-        self.cell_order, self.rank = streamwise_order(op.mesh.cell_centroid, _direction(op))
+        self.blocks = sweep_blocks(op.mesh.cell_centroid, _direction(op), blocks)
         self.dU = np.zeros((op.mesh.n_cells, 5))
+        self.dU_start = np.zeros_like(self.dU)
 
     def __call__(self, U: np.ndarray, R: np.ndarray, diagonal: np.ndarray) -> bool:
         """U += a dU in place; True if more than 0.1 % of the cells had to be limited
         (the caller then lowers the CFL)."""
         op, m = self.op, self.op.mesh
-        lusgs_sweeps(self.cell_order, self.rank, U, R, diagonal, m.cell_neighbours, m.cell_faces,
-                     m.cell_face_sign, m.face_normal, m.face_area, op.face_lambda, op.face_vgn,
-                     self.omega, op.gamma, self.dU)
+        k = self.blocks
+        lusgs_sweeps(k.order, k.start, k.block_of, k.rank, U, R, diagonal, m.cell_neighbours,
+                     m.cell_faces, m.cell_face_sign, m.face_normal, m.face_area, op.face_lambda,
+                     op.face_vgn, self.omega, op.gamma, self.dU, self.dU_start)
         return relaxed_update(U, self.dU, op.gamma, self.max_change) > 1e-3 * U.shape[0]
 
 

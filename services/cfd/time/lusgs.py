@@ -9,14 +9,17 @@ Forward sweep (cells in `order`, j earlier than i):
   dU*_i = D_i^{-1} [-R_i - sum_{j<i} (A_f/2) (dF_j - omega lambda_f dU*_j)]
 Backward sweep (j later than i):
   dU_i = dU*_i - D_i^{-1} sum_{j>i} (A_f/2) (dF_j - omega lambda_f dU_j)
-Sweeps are sequential by nature; ordering cells along the flow makes the forward sweep
-nearly exact for supersonic flow. n_ij points out of cell i.
+A sweep is sequential by nature; ordering cells along the flow makes the forward sweep
+nearly exact for supersonic flow. Threads share it by blocks of cells (sweep_blocks.py:
+Gauss–Seidel inside a block, the pass's starting values across blocks; one block is
+the sequential sweep). n_ij points out of cell i.
 """
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ..flux.euler import normal_flux
+from .sweep_blocks import copy_or_zero
 
 
 @njit(cache=True, inline="always")
@@ -30,39 +33,35 @@ def _offdiag(U, dU, j, nx, ny, nz, vgn, area, lam, omega, gamma, acc):
         acc[v] += h * (f1[v] - f0[v] - omega * lam * dU[j, v])
 
 
-@njit(cache=True)
-def lusgs_sweeps(order, rank, U, R, D, cell_neighbours, cell_faces, cell_face_sign, face_normal,
-                 face_area, face_lambda, face_vgn, omega, gamma, dU):
-    """One symmetric Gauss–Seidel sweep pair; writes the update dU (M, 5)."""
-    acc = np.empty(5)
-    m = order.shape[0]
+@njit(cache=True, parallel=True)
+def lusgs_sweeps(order, start, block_of, rank, U, R, D, cell_neighbours, cell_faces, cell_face_sign,
+                 face_normal, face_area, face_lambda, face_vgn, omega, gamma, dU, dU_start):
+    """One symmetric Gauss–Seidel sweep pair; writes the update dU (M, 5). The blocks of
+    sweep_blocks.py run in parallel: a neighbour in another block enters with its value at
+    the start of the pass, dU_start (zero forward, the forward result backward)."""
     for sweep in range(2):
-        for idx in range(m):
-            i = order[idx] if sweep == 0 else order[m - 1 - idx]
-            for v in range(5):
-                acc[v] = 0.0
-            for k in range(4):
-                j = cell_neighbours[i, k]
-                if j < 0:
-                    continue
-                if (sweep == 0 and rank[j] < rank[i]) or (sweep == 1 and rank[j] > rank[i]):
-                    f = cell_faces[i, k]
-                    s = cell_face_sign[i, k]
-                    _offdiag(U, dU, j, s * face_normal[f, 0], s * face_normal[f, 1],
-                             s * face_normal[f, 2], s * face_vgn[f], face_area[f], face_lambda[f],
-                             omega, gamma, acc)
-            inv = 1.0 / D[i]
-            if sweep == 0:
+        copy_or_zero(dU, dU_start, sweep == 0)
+        for b in prange(start.shape[0] - 1):
+            acc = np.empty(5)
+            first, end = start[b], start[b + 1]
+            for n in range(end - first):
+                i = order[first + n] if sweep == 0 else order[end - 1 - n]
                 for v in range(5):
-                    dU[i, v] = (-R[i, v] - acc[v]) * inv
-            else:
-                for v in range(5):
-                    dU[i, v] -= acc[v] * inv
-
-
-def streamwise_order(cell_centroid: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cells sorted by x·d (upstream first) and each cell's rank in that order."""
-    order = np.argsort(cell_centroid @ direction, kind="stable").astype(np.int64)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(order.size)
-    return order, rank
+                    acc[v] = 0.0
+                for k in range(4):
+                    j = cell_neighbours[i, k]
+                    if j < 0:
+                        continue
+                    if (sweep == 0 and rank[j] < rank[i]) or (sweep == 1 and rank[j] > rank[i]):
+                        f = cell_faces[i, k]
+                        s = cell_face_sign[i, k]
+                        _offdiag(U, dU if block_of[j] == b else dU_start, j, s * face_normal[f, 0],
+                                 s * face_normal[f, 1], s * face_normal[f, 2], s * face_vgn[f],
+                                 face_area[f], face_lambda[f], omega, gamma, acc)
+                inv = 1.0 / D[i]
+                if sweep == 0:
+                    for v in range(5):
+                        dU[i, v] = (-R[i, v] - acc[v]) * inv
+                else:
+                    for v in range(5):
+                        dU[i, v] -= acc[v] * inv

@@ -71,9 +71,10 @@ class SteadySolver:
         self.op = op
         self.settings = settings
         if settings.scheme == "block":
-            self.block = BlockImplicitUpdate(op, settings.block_sweeps, settings.max_change)
+            self.block = BlockImplicitUpdate(op, settings.block_sweeps, settings.max_change,
+                                             settings.sweep_blocks)
         else:
-            self.update = ImplicitUpdate(op, settings.lusgs_omega, settings.max_change)
+            self.update = ImplicitUpdate(op, settings.lusgs_omega, settings.max_change, settings.sweep_blocks)
         self.R = np.zeros((op.mesh.n_cells, 5))
         self.clipped = False
         self.limiter_frozen = False

@@ -1,0 +1,67 @@
+"""Blocks of cells that the implicit solvers' Gauss–Seidel sweeps visit in parallel.
+
+A Gauss–Seidel sweep is sequential: every cell takes its upstream neighbours' latest
+updates. So that threads can share a sweep, the cells are cut into `sweep_blocks`
+slabs parallel to the flow: equal cell counts, slab faces normal to the transverse
+direction the cells spread most along (the principal axis of their centroids across
+the flow), so that what a cell needs from upstream mostly lies in its own slab. A
+thread sweeps whole slabs, each in streamwise order; across a slab face a cell takes
+its neighbour's value as it was at the start of the pass (block Jacobi between the
+slabs, Gauss–Seidel inside them).
+
+The result depends on the slabs, never on the threads: a run gives the same bits on
+any number of cores. One block is the plain sequential sweep, bit for bit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+
+@dataclass(frozen=True)
+class SweepBlocks:
+    order: np.ndarray  # (M,) cells, block after block, each block upstream first
+    start: np.ndarray  # (B + 1,) block b is order[start[b]:start[b + 1]]
+    block_of: np.ndarray  # (M,) each cell's block
+    rank: np.ndarray  # (M,) each cell's place in the streamwise order of all cells
+
+    @property
+    def n_blocks(self) -> int:
+        return self.start.shape[0] - 1
+
+
+def transverse_axis(cell_centroid: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """The unit direction normal to `direction` along which the centroids spread most."""
+    d = direction / np.linalg.norm(direction)
+    across = cell_centroid - np.outer(cell_centroid @ d, d)
+    across -= across.mean(axis=0)
+    values, vectors = np.linalg.eigh(across.T @ across)
+    return vectors[:, np.argmax(values)]
+
+
+def sweep_blocks(cell_centroid: np.ndarray, direction: np.ndarray, n_blocks: int) -> SweepBlocks:
+    """Slabs of equal cell counts across the flow (see the module docstring); direction:
+    the free stream's, world."""
+    m = cell_centroid.shape[0]
+    streamwise = np.argsort(cell_centroid @ direction, kind="stable").astype(np.int64)
+    rank = np.empty_like(streamwise)
+    rank[streamwise] = np.arange(m)
+    n_blocks = max(1, min(n_blocks, m))
+    block_of = np.zeros(m, np.int64)
+    if n_blocks > 1:
+        across = np.argsort(cell_centroid @ transverse_axis(cell_centroid, direction), kind="stable")
+        block_of[across] = np.arange(m) * n_blocks // m
+    order = streamwise[np.argsort(block_of[streamwise], kind="stable")]
+    start = np.searchsorted(block_of[order], np.arange(n_blocks + 1)).astype(np.int64)
+    return SweepBlocks(order, start, block_of, rank)
+
+
+@njit(cache=True, parallel=True)
+def copy_or_zero(source, target, zero):
+    """target = 0 (zero) or target = source, in parallel: the values a pass starts from."""
+    for c in prange(target.shape[0]):
+        for v in range(target.shape[1]):
+            target[c, v] = 0.0 if zero else source[c, v]
