@@ -62,3 +62,20 @@ def test_contact_event_once_when_surfaces_meet():
     assert result.clearance["booster_right-core"] == pytest.approx(0.05 - 0.2, abs=1e-3)
     minimum = solver.summary_extra()["min_clearance"]["booster_right-core"]
     assert minimum["t"] == pytest.approx(0.2) and minimum["value"] < 0.0
+
+
+@pytest.mark.parametrize("yaw_deg", [1.0, 3.0, 4.0, 5.0])
+def test_a_booster_pivoting_about_its_aft_joint_meets_the_core_with_its_base_rim(yaw_deg):
+    """The standard case's booster yawed nose out about J2 (16.8, 0.775, 0), as while the
+    aft joints hold: J2 sits 0.7 m forward of the booster's base and 0.025 m inside its
+    skin, so the base rim's inner point (17.5, 0.80) swings in to
+      clearance(psi) = 0.025 (1 + cos psi) - 0.7 sin psi,
+    zero at psi = 4.09 deg: an aft release angle above that cannot happen without contact
+    (the paper study's 5 deg case, docs/studies.md)."""
+    booster, core = standard_shapes()
+    psi = np.radians(yaw_deg)
+    rotation = Rotation.from_euler("z", -psi).as_matrix()  # nose out: toward +y
+    joint = np.array([16.8, 0.775, 0.0])
+    x_booster = joint + rotation @ (np.array([12.5, 1.30, 0.0]) - joint)
+    got = ClearancePair(booster, core)((x_booster, rotation), (np.array([10.0, 0.0, 0.0]), np.eye(3)))
+    assert got == pytest.approx(0.025 * (1.0 + np.cos(psi)) - 0.7 * np.sin(psi), abs=1e-6)
