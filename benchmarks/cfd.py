@@ -7,9 +7,14 @@ iteration; the kernels' share, and beside them the residual with the four-face-n
 gradient stencil as the baseline (cheaper, but its scheme is unstable on tetrahedra:
 docs/numerics.md); memory per cell (tracemalloc peak of the solver's
 arrays, the mesh included); and iterations and wall time to drop the density residual
-by 6 orders (or as far as it gets within the iteration cap). Last line: one JSON object.
+by 6 orders (or as far as it gets within the iteration cap). Then a coupled step's
+CFD kernels (benchmarks/cfd_scaling.py) on 1 thread and on every thread, sequential
+sweeps (the baseline) and in sweep blocks: the speed-up from threads; and the same step
+per cell on the other presets (--scaling-presets), to see whether the cost grows
+linearly with the mesh. Last line: one JSON object.
 
-    /work/venv/bin/python benchmarks/cfd.py [--preset coarse] [--iterations 1500]
+    .venv/bin/python benchmarks/cfd.py [--preset coarse] [--iterations 1500] [--blocks 8]
+        [--scaling-presets draft,medium]
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import tracemalloc
 
 import numba
 import numpy as np
+from cfd_scaling import scaling, start_flow, step_ms
 
 from jettison.scenario import builtin_scenario_path, load_scenario
 from jettison.services.cfd.euler.gas import free_stream_from_flow
@@ -45,6 +51,9 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--preset", default="coarse")
     parser.add_argument("--iterations", type=int, default=2500)
+    parser.add_argument("--blocks", type=int, default=8, help="sweep blocks to compare with 1")
+    parser.add_argument("--scaling-presets", default="draft,medium",
+                        help="presets whose coupled step is timed per cell beside --preset's")
     args = parser.parse_args()
     scenario = load_scenario(builtin_scenario_path("standard"))
     settings = CfdSettings.from_scenario(scenario)
@@ -80,7 +89,25 @@ def main() -> None:
     reached = result.residual_drop >= 6.0
     print(f"steady: {result.iterations} iterations, drop {result.residual_drop:.2f} orders, "
           f"{wall:.1f} s{'' if reached else ' (6 orders not reached)'}")
+    threads = scaling(op, settings, U, args.blocks)
+    most = numba.config.NUMBA_NUM_THREADS
+    speedup = {label: round(threads[f"{label}_1_threads"] / threads[f"{label}_{most}_threads"], 2)
+               for label in ("sequential", "blocks")}
+    print(f"coupled step (move + {settings.dual.dual_subiterations} sub-iterations), ms: {threads}; "
+          f"speed-up 1 -> {most} threads: sequential sweeps {speedup['sequential']}x, "
+          f"{args.blocks} sweep blocks {speedup['blocks']}x")
+    per_cell = {args.preset: round(threads[f"blocks_{most}_threads"] / cells * 1e6, 1)}
+    for preset in [p for p in args.scaling_presets.split(",") if p and p != args.preset]:
+        other = build_fv_mesh(generate_mesh(scenario, preset), order_along=fs.velocity_world)
+        other_op = SpatialOperator(other, fs, settings.operator)
+        U_other = start_flow(other_op, settings, 100)
+        ms = step_ms(other_op, settings, U_other, most, args.blocks)
+        per_cell[preset] = round(ms / other.n_cells * 1e6, 1)
+        print(f"{preset}: {other.n_cells} cells, coupled step {per_cell[preset]} ns per cell "
+              f"({most} threads, {args.blocks} blocks)")
     print(json.dumps({
+        "coupled_step_ms": threads, "threads": most, "sweep_blocks": args.blocks,
+        "speedup_1_to_all_threads": speedup, "coupled_step_ns_per_cell": per_cell,
         "cells": cells, "ns_per_cell_iter": round(t_iter / cells * 1e9, 1),
         "residual_ns_per_cell": round(t_res / cells * 1e9, 1),
         "baseline_face_stencil_residual_ns_per_cell": round(t_face / cells * 1e9, 1),

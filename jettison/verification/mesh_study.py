@@ -21,13 +21,15 @@ from .gci import three_mesh
 from .uncertainty import figures_of, fingerprint
 
 ROOT = Path(__file__).resolve().parents[2]
+T0_KEYS = ("iterations", "residual_drop", "stopped_on")
 
 
-def cells_of(run_dir: Path) -> int:
-    """The t0 mesh's cells, from the CFD's steady event."""
+def steady_of(run_dir: Path) -> dict:
+    """The CFD's steady event's detail: the t0 mesh's cells and how its flow ended
+    (iterations, residual_drop, stopped_on where the run recorded it)."""
     for rec in read_messages(run_dir / "run.mcap", ["events/cfd"]):
         if rec.message["kind"] == "steady":
-            return int(rec.message["detail"]["cells"])
+            return dict(rec.message["detail"])
     raise ValueError(f"{run_dir}: no steady event of the CFD: not a coupled run")
 
 
@@ -38,7 +40,8 @@ def study(run_dirs: list[Path]) -> dict:
     if len(prints) != 1:
         raise ValueError("the runs are not of one setup (their scenarios differ beyond the preset)")
     presets = [s["cfd"]["preset"] for s, _, _ in runs]
-    cells = {p: cells_of(d) for p, (_, _, d) in zip(presets, runs, strict=True)}
+    steady = {p: steady_of(d) for p, (_, _, d) in zip(presets, runs, strict=True)}
+    cells = {p: int(t0["cells"]) for p, t0 in steady.items()}
     figures: dict[str, dict] = {}
     for body in runs[0][1]["bodies"]:
         if body == runs[0][0]["run"]["reference_body"]:
@@ -47,7 +50,8 @@ def study(run_dirs: list[Path]) -> dict:
                     for p, (_, summary, _) in zip(presets, runs, strict=True)}
         figures[body] = {name: _figure(name, per_mesh, presets, cells) for name in per_mesh[presets[0]]}
     return {"reference": "docs/verification.md#mesh-convergence", "fingerprint": prints.pop(),
-            "presets": cells, "t_end_s": runs[0][1]["t_end"], "figures": figures,
+            "presets": cells, "t0_flow": {p: {k: t0.get(k) for k in T0_KEYS} for p, t0 in steady.items()},
+            "t_end_s": runs[0][1]["t_end"], "figures": figures,
             "commands": [f"jettison run {s['meta']['files'][-1]}" for s, _, _ in runs]}
 
 
@@ -89,6 +93,9 @@ def main(argv: list[str] | None = None) -> int:
     result = study(args.runs)
     args.out.write_text(json.dumps(result, indent=1) + "\n")
     print(table(result))
+    for preset, t0 in result["t0_flow"].items():
+        print(f"t0 flow {preset}: {t0['iterations']} iterations, {t0['residual_drop']} orders, "
+              f"stopped on {t0['stopped_on'] or 'the residual or the cap (not recorded)'}")
     print(f"wrote {args.out}")
     return 0
 

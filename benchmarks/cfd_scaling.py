@@ -1,0 +1,66 @@
+"""Threads and mesh size: what one coupled step of the CFD costs (benchmarks/cfd.py's part).
+
+A coupled step is, per physical step, the operator's move onto the step's geometry
+(least-squares weights, limiter scales) and the dual-time sub-iterations (residuals,
+the implicit sweeps, the relaxed update): `step_ms` times exactly that, on the mesh at
+rest (a step of DualTimeStepper plus SpatialOperator.move_to), from a partly converged
+t0 flow. Measured on 1 thread and on every thread, with the sequential sweeps
+(sweep_blocks = 1, the baseline) and with sweep blocks, so that the speed-up from
+threads and the blocks' share of it come from one run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numba
+import numpy as np
+
+from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.settings import CfdSettings
+from jettison.services.cfd.time.dual import DualTimeStepper
+from jettison.services.cfd.time.steady import SteadySolver
+
+COUPLING_DT_S = 1.0e-3  # config/standard.toml
+STEPS = 3  # timed steps per configuration (after one untimed, which compiles)
+
+
+def start_flow(op: SpatialOperator, settings: CfdSettings, iterations: int) -> np.ndarray:
+    """A t0 flow `iterations` steady iterations from the free stream (no loads stop)."""
+    steady = dataclasses.replace(settings.steady, iterations=iterations, loads_tolerance=0.0)
+    U = np.tile(op.free_stream.conservative(), (op.mesh.n_cells, 1))
+    SteadySolver(op, steady).solve(U)
+    return U
+
+
+def step_ms(op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, threads: int, blocks: int) -> float:
+    """Wall ms of one coupled step's CFD kernels (see the module docstring)."""
+    numba.set_num_threads(threads)
+    steady = dataclasses.replace(settings.steady, sweep_blocks=blocks)
+    stepper = DualTimeStepper(op, settings.dual, COUPLING_DT_S, U0, steady)
+    U = U0.copy()
+    mesh, vgn = op.mesh, op.face_vgn.copy()
+
+    def one_step():
+        op.move_to(mesh, vgn)
+        stepper.step(U)
+
+    one_step()
+    started = time.perf_counter()
+    for _ in range(STEPS):
+        one_step()
+    return (time.perf_counter() - started) / STEPS * 1e3
+
+
+def scaling(op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, blocks: int) -> dict:
+    """step_ms on 1 and on all threads, sequential sweeps and `blocks` blocks; restores
+    the thread count."""
+    most = numba.config.NUMBA_NUM_THREADS
+    before = numba.get_num_threads()
+    try:
+        table = {f"{label}_{n}_threads": step_ms(op, settings, U0, n, b)
+                 for label, b in (("sequential", 1), ("blocks", blocks)) for n in sorted({1, most})}
+    finally:
+        numba.set_num_threads(before)
+    return {k: round(v, 1) for k, v in table.items()}
