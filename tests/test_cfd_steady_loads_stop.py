@@ -13,8 +13,9 @@ from jettison.services.cfd.euler.residual import SpatialOperator
 from jettison.services.cfd.mesh.boxmesh import box_mesh
 from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.mesh.raw import Patch
-from jettison.services.cfd.settings import OperatorSettings, SteadySettings
-from jettison.services.cfd.time.settled import LoadsMonitor, loads_change, watched_bodies
+from jettison.services.cfd.settings import DualTimeSettings, OperatorSettings, SteadySettings
+from jettison.services.cfd.time.dual import DualTimeStepper
+from jettison.services.cfd.time.settled import LoadsMonitor, LoadsProbe, loads_change, watched_bodies
 from jettison.services.cfd.time.steady import SteadySolver
 
 
@@ -75,13 +76,13 @@ def test_the_watched_bodies_are_the_free_ones():
     assert watched_bodies({"bodies": {"core": {"fixed": True}}}, {"core"}) == ["core"]
 
 
-def _ramp_case():
+def _ramp_case(order: int = 2):
     patches = {side: Patch(side, "farfield") for side in ("xmin", "xmax", "ymax")}
     patches["ymin"] = Patch("ramp", "wall", "ramp")
     raw = box_mesh((30, 24, 1), (LENGTH, HEIGHT, LENGTH / 30), patches=patches, mapping=_ramp, jitter=0.1)
     mesh = build_fv_mesh(raw)
     fs = FreeStream(1.0, np.array([MACH * np.sqrt(GAMMA), 0.0, 0.0]), 1.0, GAMMA, 1.0)
-    op = SpatialOperator(mesh, fs, OperatorSettings(venkat_k=5.0))
+    op = SpatialOperator(mesh, fs, OperatorSettings(venkat_k=5.0, order=order))
     return op, fs
 
 
@@ -112,3 +113,51 @@ def test_a_solve_stopped_on_its_loads_has_the_loads_of_the_converged_flow():
     assert stopped.stopped_on == "loads" and stopped.iterations < converged.iterations
     assert stopped.residual_drop >= settings.loads_min_drop and stopped.loads_change <= tolerance
     assert loads_change([_ramp_loads(op, fs), reference], np.array([LENGTH])) <= tolerance
+
+
+def _ramp_dual_step(tolerance: float, subiterations: int, record=None):
+    """One dual-time step (BDF1, dt of about 30 explicit steps) of the ramp at first order
+    (no limiter: the sub-iterations contract smoothly) from a flow 40 block iterations
+    into its start-up, so that the step has work to do."""
+    op, fs = _ramp_case(order=1)
+    U = np.tile(fs.conservative(), (op.mesh.n_cells, 1))
+    SteadySolver(op, SteadySettings(scheme="block", iterations=40, loads_tolerance=0.0)).solve(U)
+    dt = 30.0 * float(np.min(op.mesh.cell_volume / op.spectral))
+    dual = DualTimeSettings(dual_subiterations=subiterations, dual_drop=12.0, dual_cfl=50.0,
+                            dual_loads_tolerance=tolerance)
+    stepper = DualTimeStepper(op, dual, dt, U)
+    stepper.loads_probe = LoadsProbe(op, ["ramp"])
+    stepper.loads_points = {"ramp": np.array([0.6, 0.0, 0.0])}
+    if record is not None:  # every sub-iteration's loads, by the probe the stop uses
+        probe = stepper.loads_probe
+        stepper.loads_probe = lambda points: record.append(probe(points)) or record[-1]
+        stepper.loads_probe.lengths = probe.lengths
+    stats = stepper.step(U)
+    return stats, stepper.loads_probe(stepper.loads_points), op
+
+
+def test_a_dual_time_step_stopped_on_its_loads_is_within_the_contraction_bound():
+    """The step's sub-iterations run to 40 (dual_drop out of reach) as the reference, and
+    stop once one sub-iteration moved the loads by at most 1e-4. If the sub-iterations
+    contract the loads' change by rho per sub-iteration, what the stop leaves is at most
+    rho / (1 - rho) times the last change; rho is measured on the reference's own
+    sequence (the largest ratio of successive changes after the stop's point; about 0.8
+    here, so the bound is four times the tolerance)."""
+    tolerance = 1e-4
+    history: list[np.ndarray] = []
+    full, reference, op = _ramp_dual_step(1e-300, 40, record=history)  # probed, never met
+    stopped, loads, _ = _ramp_dual_step(tolerance, 40)
+    assert full.subiterations == 40 and 2 < stopped.subiterations < 40
+    lengths = np.array([LENGTH])
+    changes = [loads_change([a, b], lengths) for a, b in zip(history[:-1], history[1:], strict=True)]
+    tail = changes[stopped.subiterations - 2:]
+    rho = max(b / a for a, b in zip(tail[:-1], tail[1:], strict=True) if a > 0.0)
+    assert rho < 1.0, rho
+    # What either solve leaves: the stop's at most tolerance, the reference's its last change.
+    bound = (tolerance + changes[-1]) * rho / (1.0 - rho)
+    assert loads_change([loads, reference], lengths) <= bound
+
+
+def test_a_tolerance_that_is_met_at_once_still_runs_the_minimum():
+    stats, _, _ = _ramp_dual_step(1.0, 10)
+    assert stats.subiterations == DualTimeSettings().dual_min_subiterations + 1

@@ -146,6 +146,11 @@ class DualTimeSettings:
                                   doc="start of the sub-iterations (time/predictors.py)")
     dual_scheme: str = setting("lusgs", choices=("lusgs", "block"),
                                doc="sub-iteration update: LU-SGS or block implicit (time/block.py)")
+    dual_loads_tolerance: float = setting(
+        0.0, non_negative, doc="also end a step's sub-iterations once the free bodies' loads moved "
+                               "by at most this (relative, time/settled.py) in one sub-iteration (0: off)")
+    dual_min_subiterations: int = setting(2, at_least(1),
+                                          doc="updates of a step before that stop may end it")
 
 
 @dataclass(frozen=True)

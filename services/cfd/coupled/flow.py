@@ -31,7 +31,7 @@ from ..motion.watch import Decision, WatchSettings
 from ..settings import CfdSettings
 from ..time.ale_dual import AleDualTimeStepper
 from ..time.implicit import ImplicitUpdate
-from ..time.settled import monitor_for
+from ..time.settled import monitor_for, probe_for
 from ..time.steady import SteadySolver, steady_record
 
 
@@ -78,6 +78,8 @@ class CoupledFlow:
         s = self.settings
         self.op = SpatialOperator(self.moving.mesh, self.free_stream, s.operator)
         self.stepper = AleDualTimeStepper(self.op, s.dual, self.dt, self.U, s.steady)
+        if s.dual.dual_loads_tolerance > 0.0:
+            self.stepper.loads_probe = probe_for(self.op, self.scenario)
         # Only the quasi-steady coupling uses it: its streamwise cell order is a sort per mesh.
         self.quasi_steady_update = (ImplicitUpdate(self.op, s.steady.lusgs_omega, s.steady.max_change,
                                                    s.steady.sweep_blocks)
@@ -119,6 +121,7 @@ class CoupledFlow:
                                     "the coupling step is too long for the bodies' speed")
         started = time.perf_counter()
         if self.settings.coupled.coupling == "dual_time":
+            self.stepper.loads_points = {body: pose[0] for body, pose in poses_next.items()}
             stats = self.stepper.step(self.U, step.ale)
             self.timers.subiterations += stats.subiterations
         else:

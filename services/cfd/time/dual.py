@@ -31,6 +31,7 @@ from ..euler.residual import SpatialOperator
 from ..settings import DualTimeSettings, SteadySettings
 from .block import BlockImplicitUpdate
 from .implicit import ImplicitUpdate
+from .settled import loads_change
 from .steady import density_residual_norm
 
 
@@ -69,6 +70,9 @@ class DualTimeStepper:
             self.update = ImplicitUpdate(op, steady.lusgs_omega, steady.max_change, steady.sweep_blocks)
         self.previous = None  # U^{n-1}
         self.time = 0.0
+        # The loads stop (dual_loads_tolerance): a LoadsProbe and the points (the bodies'
+        # CMs at t^{n+1}, world) its moments are about, set by the caller for each step.
+        self.loads_probe, self.loads_points = None, {}
         self.R = np.zeros_like(U)
         self.Rstar = np.zeros_like(U)
 
@@ -94,10 +98,22 @@ class DualTimeStepper:
     def _predict(self, U: np.ndarray, Un: np.ndarray) -> None:
         """The start of the sub-iterations, in U: U^n here; subclasses may extrapolate."""
 
+    def _loads_settled(self, before, used: int):
+        """(loads now, whether the step may end on them): the loads of the residual just
+        evaluated against those of the sub-iteration before (time/settled.py's measure),
+        once dual_min_subiterations have run; (None, False) when the stop is off."""
+        s = self.settings
+        if s.dual_loads_tolerance <= 0.0 or self.loads_probe is None:
+            return None, False
+        now = self.loads_probe(self.loads_points)
+        settled = (before is not None and used > s.dual_min_subiterations
+                   and loads_change([before, now], self.loads_probe.lengths) <= s.dual_loads_tolerance)
+        return now, settled
+
     def _subiterate(self, U: np.ndarray, Un: np.ndarray) -> StepStats:
         """Pseudo-time LU-SGS iterations on R*(U) = 0 from the predicted U."""
         s, op, R = self.settings, self.op, self.R
-        norm0, drop, used = None, 0.0, 0
+        norm0, drop, used, loads = None, 0.0, 0, None
         for used in range(1, s.dual_subiterations + 1):  # noqa: B007 (reported after the loop)
             op.residual(U, R, lagged_gradients=(used - 1) % s.dual_gradient_every != 0)
             Rstar, c = self._unsteady_residual(U, Un, self.previous, R)
@@ -105,6 +121,9 @@ class DualTimeStepper:
             norm0 = norm0 or max(norm, 1e-300)
             drop = float(np.log10(norm0 / max(norm, 1e-300)))
             if drop >= s.dual_drop:
+                break
+            loads, settled = self._loads_settled(loads, used)
+            if settled:
                 break
             physical = c * op.mesh.cell_volume / self.dt
             if s.dual_scheme == "block":

@@ -77,27 +77,46 @@ def watched_bodies(scenario: dict, loaded: set[str]) -> list[str]:
     return free or sorted(loaded)
 
 
+class LoadsProbe:
+    """The watched bodies' loads (bodies, 6: F N then M N m, world) of an operator's
+    current face fluxes (the flow's own wall pressure), moments about given points."""
+
+    def __init__(self, op, bodies: list[str]):
+        from ..euler.loads import whole_body_faces
+
+        self.op, self.bodies = op, bodies
+        zero = np.zeros(op.mesh.n_faces)
+        walls = [whole_body_faces(op.mesh, zero, 0.0, b)[0] for b in bodies]
+        self.lengths = np.array([float(np.max(np.ptp(x, axis=0))) for x in walls])  # extent, m
+
+    def __call__(self, points: dict[str, np.ndarray]) -> np.ndarray:
+        from ..euler.loads import wall_pressure, whole_body_faces
+
+        mesh, p_ref = self.op.mesh, self.op.free_stream.pressure
+        pressure = wall_pressure(mesh, self.op.face_flux)
+        rows = []
+        for body in self.bodies:
+            x, dF, _ = whole_body_faces(mesh, pressure, p_ref, body)
+            moment = np.cross(x - np.asarray(points[body], float), dF).sum(axis=0)
+            rows.append(np.concatenate([dF.sum(axis=0), moment]))
+        return np.array(rows)
+
+
+def probe_for(op, scenario: dict) -> LoadsProbe | None:
+    """A LoadsProbe of the watched bodies (watched_bodies) of the scenario, or None."""
+    from ..euler.loads import loaded_bodies
+
+    known = scenario.get("bodies", {})
+    bodies = [b for b in watched_bodies(scenario, loaded_bodies(op.mesh)) if b in known]
+    return LoadsProbe(op, bodies) if bodies else None
+
+
 def monitor_for(op, scenario: dict, settings) -> LoadsMonitor | None:
-    """The LoadsMonitor of a SpatialOperator's flow (the flow's own wall pressure; moments
-    about each body's CM at t0, world) per the SteadySettings; None when loads_tolerance
-    is 0."""
-    from ..euler.loads import integrate_loads, loaded_bodies, wall_pressure, whole_body_faces
-
-    if settings.loads_tolerance <= 0.0:
+    """The LoadsMonitor of a SpatialOperator's flow (moments about each body's CM at t0,
+    world) per the SteadySettings; None when loads_tolerance is 0."""
+    probe = probe_for(op, scenario) if settings.loads_tolerance > 0.0 else None
+    if probe is None:
         return None
-    mesh, p_ref = op.mesh, op.free_stream.pressure
-    points = {b: np.asarray(scenario["bodies"][b]["cm_world"], float)
-              for b in watched_bodies(scenario, loaded_bodies(mesh)) if b in scenario.get("bodies", {})}
-    if not points:
-        return None
-    lengths = []
-    for body in points:
-        x = whole_body_faces(mesh, np.zeros(mesh.n_faces), 0.0, body)[0]
-        lengths.append(float(np.max(np.ptp(x, axis=0))))
-
-    def loads_of() -> np.ndarray:
-        loads = integrate_loads(mesh, wall_pressure(mesh, op.face_flux), p_ref, points)
-        return np.array([loads[b]["force"] + loads[b]["moment"] for b in points])
-
-    return LoadsMonitor(loads_of, np.array(lengths), settings.loads_tolerance,
+    points = {b: scenario["bodies"][b]["cm_world"] for b in probe.bodies}
+    return LoadsMonitor(lambda: probe(points), probe.lengths, settings.loads_tolerance,
                         settings.loads_window, settings.loads_every)
