@@ -62,3 +62,13 @@ def test_an_unstudied_setup_gets_null(changes):
 def test_what_does_not_change_the_answer_keeps_the_band():
     same = with_changes(run={"name": "mine", "checkpoint_every": 7}, cfd={"volume_every": 10})
     assert for_run(same, a_study()) is not None
+
+
+def test_a_run_recorded_before_a_key_existed_has_the_setup_of_its_default():
+    """A key declared later (here [cfd] sweep_blocks) is absent from an older run's
+    scenario.json; its default keeps what the code did before, so that run is the same
+    setup as today's with the default, and not the same as one with another value."""
+    older = copy.deepcopy(STANDARD)
+    del older["cfd"]["sweep_blocks"]
+    assert fingerprint(older) == fingerprint(STANDARD)
+    assert fingerprint(with_changes(cfd={"sweep_blocks": 8})) != fingerprint(STANDARD)

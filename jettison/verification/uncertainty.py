@@ -29,9 +29,27 @@ def figures_of(body: dict) -> dict[str, float]:
             "yaw_deg": body["yaw_deg"]}
 
 
+def with_new_defaults(scenario: dict) -> dict:
+    """The scenario with every flat table's key declared since it was resolved filled in
+    with its default: a key is added with the default that keeps what the code did
+    before it (e.g. [cfd] sweep_blocks = 1), so a run recorded before the key existed has
+    the setup of one resolved today with the default."""
+    from jettison.scenario.schema import scenario_spec
+    from jettison.settings.keys import REQUIRED, Key, Table
+
+    out = copy.deepcopy(scenario)
+    for name, spec in scenario_spec().keys.items():
+        if isinstance(spec, Table) and isinstance(out.get(name), dict):
+            for key, declared in spec.keys.items():
+                if isinstance(declared, Key) and declared.default is not REQUIRED:
+                    out[name].setdefault(key, declared.default)
+    return out
+
+
 def fingerprint(scenario: dict) -> str:
-    """What decides the answer, hashed: the scenario less NOT_PHYSICS and its file names."""
-    kept = copy.deepcopy({k: v for k, v in scenario.items() if k != "meta"})
+    """What decides the answer, hashed: the scenario (keys declared since filled in with
+    their defaults) less NOT_PHYSICS and its file names."""
+    kept = {k: v for k, v in with_new_defaults(scenario).items() if k != "meta"}
     for table, keys in NOT_PHYSICS.items():
         for key in keys:
             kept.get(table, {}).pop(key, None)
