@@ -124,6 +124,23 @@ class InputBook:
         return Inputs(chosen)
 
 
+def compute_step(participant: Participant, n: int, t: float, dt: float, inputs: Inputs,
+                 publish: Callable[..., None]) -> float:
+    """The participant's step n (its initial outputs for n < 0), each body it returns
+    published at t + dt through publish(suffix, body, step=, t=); the compute time, s.
+    The bus runner and the in-process executor (jettison/in_process.py) share it."""
+    started = time.perf_counter()
+    if n < 0:  # the initial stage, before step 0
+        outputs = participant.initial_outputs(t, inputs)
+    else:
+        outputs = participant.step(t, dt, inputs)
+    compute_s = time.perf_counter() - started
+    for suffix, bodies in (outputs or {}).items():
+        for body in bodies if isinstance(bodies, list) else [bodies]:
+            publish(suffix, body, step=n, t=t + dt)
+    return compute_s
+
+
 class ParticipantRunner:
     """Drives one Participant through a run. Use `participant.run_participant` unless testing."""
 
@@ -326,15 +343,7 @@ class ParticipantRunner:
         n, t, dt = command["step"], command["t"], command["dt"]
         inputs = self.inputs.as_due(due)
         self.published_in_step = {}
-        started = time.perf_counter()
-        if n < 0:  # the initial stage, before step 0
-            outputs = self.participant.initial_outputs(t, inputs)
-        else:
-            outputs = self.participant.step(t, dt, inputs)
-        compute_s = time.perf_counter() - started
-        for suffix, bodies in (outputs or {}).items():
-            for body in bodies if isinstance(bodies, list) else [bodies]:
-                self.publish(suffix, body, step=n, t=t + dt)
+        compute_s = compute_step(self.participant, n, t, dt, inputs, self.publish)
         saved = {"checkpoint": self._save(n)} if command.get("checkpoint") else {}
         done = messages.make("jettison.StepDone", published=dict(self.published_in_step),
                              compute_s=compute_s, **saved)

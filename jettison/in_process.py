@@ -22,7 +22,7 @@ from pathlib import Path
 
 from jettison.interface import join, messages, topics
 from jettison.interface.participant import Inputs, Participant, RunContext
-from jettison.interface.runner import InputBook
+from jettison.interface.runner import InputBook, compute_step
 from jettison.scenario import load_scenario
 from jettison.services.coordinator.schedule import Ledger, StepTimes, stages_of
 from jettison.services.recorder.recorder import Recorder
@@ -126,13 +126,9 @@ class InProcessRun:
         if missing := book.missing(due):
             raise RuntimeError(f"{name}: step {n}: inputs {missing} were never published")
         self.bus.published = {}
-        started = time.perf_counter()
         inputs: Inputs = book.as_due(due)
-        outputs = participant.initial_outputs(t, inputs) if n < 0 else participant.step(t, dt, inputs)
-        compute_s = time.perf_counter() - started
-        for suffix, bodies in (outputs or {}).items():
-            for body in bodies if isinstance(bodies, list) else [bodies]:
-                self.bus.publish(name, suffix, body, n, t + dt)
+        compute_s = compute_step(participant, n, t, dt, inputs,
+                                 lambda suffix, body, step, t: self.bus.publish(name, suffix, body, step, t))
         published = dict(self.bus.published)
         done = messages.make("jettison.StepDone", published=published, compute_s=compute_s)
         self.bus.publish(name, topics.done(name), done, n, t + dt)
