@@ -41,9 +41,10 @@ def jumps(history: np.ndarray, remeshes: list[float]) -> np.ndarray:
         i = int(np.argmin(np.abs(history[:, 0] - t)))
         if i < 2 or i + 1 >= len(history):
             continue
-        predicted = 3.0 * history[i - 1] - 2.0 * history[i - 2]
-        jump = history[i + 1] / predicted - 1.0  # + : the load grew in magnitude
-        out.append((t, jump[2], jump[6]))
+        columns = [2, 6]  # F_y, M_z
+        predicted = 3.0 * history[i - 1, columns] - 2.0 * history[i - 2, columns]
+        jump = history[i + 1, columns] / predicted - 1.0  # + : the load grew in magnitude
+        out.append((t, *jump))
     return np.array(out).reshape(-1, 3)
 
 
