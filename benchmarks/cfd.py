@@ -89,7 +89,7 @@ def main() -> None:
     reached = result.residual_drop >= 6.0
     print(f"steady: {result.iterations} iterations, drop {result.residual_drop:.2f} orders, "
           f"{wall:.1f} s{'' if reached else ' (6 orders not reached)'}")
-    threads = scaling(op, settings, U, args.blocks)
+    threads = scaling(raw, op, settings, U, args.blocks)
     most = numba.config.NUMBA_NUM_THREADS
     speedup = {label: round(threads[f"{label}_1_threads"] / threads[f"{label}_{most}_threads"], 2)
                for label in ("sequential", "blocks")}
@@ -98,7 +98,8 @@ def main() -> None:
           f"{args.blocks} sweep blocks {speedup['blocks']}x")
     per_cell = {args.preset: round(threads[f"blocks_{most}_threads"] / cells * 1e6, 1)}
     for preset in [p for p in args.scaling_presets.split(",") if p and p != args.preset]:
-        other = build_fv_mesh(generate_mesh(scenario, preset), order_along=fs.velocity_world)
+        other = build_fv_mesh(generate_mesh(scenario, preset), order_along=fs.velocity_world,
+                              sweep_blocks=args.blocks)
         other_op = SpatialOperator(other, fs, settings.operator)
         U_other = start_flow(other_op, settings, 100)
         ms = step_ms(other_op, settings, U_other, most, args.blocks)

@@ -5,8 +5,9 @@ A coupled step is, per physical step, the operator's move onto the step's geomet
 the implicit sweeps, the relaxed update): `step_ms` times exactly that, on the mesh at
 rest (a step of DualTimeStepper plus SpatialOperator.move_to), from a partly converged
 t0 flow. Measured on 1 thread and on every thread, with the sequential sweeps
-(sweep_blocks = 1, the baseline) and with sweep blocks, so that the speed-up from
-threads and the blocks' share of it come from one run.
+(sweep_blocks = 1, the baseline) and with sweep blocks on the same mesh numbered in
+blocks (as the solver numbers it then), so that the speed-up from threads and the
+blocks' share of it come from one run.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import numba
 import numpy as np
 
 from jettison.services.cfd.euler.residual import SpatialOperator
+from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
 from jettison.services.cfd.settings import CfdSettings
 from jettison.services.cfd.time.dual import DualTimeStepper
 from jettison.services.cfd.time.steady import SteadySolver
@@ -53,14 +55,25 @@ def step_ms(op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, threads:
     return (time.perf_counter() - started) / STEPS * 1e3
 
 
-def scaling(op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, blocks: int) -> dict:
-    """step_ms on 1 and on all threads, sequential sweeps and `blocks` blocks; restores
-    the thread count."""
+def renumbered(U: np.ndarray, source, target) -> np.ndarray:
+    """Cell averages on `source` in `target`'s numbering (two FVMeshes of one RawMesh)."""
+    cell_of_tet = np.empty_like(source.raw_tet)
+    cell_of_tet[source.raw_tet] = np.arange(source.n_cells)
+    return U[cell_of_tet[target.raw_tet]]
+
+
+def scaling(raw, op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, blocks: int) -> dict:
+    """step_ms on 1 and on all threads, sequential sweeps on op's mesh and `blocks` blocks
+    on the same RawMesh numbered in blocks (as the solver numbers it, mesh/cell_order.py),
+    from the same flow; restores the thread count."""
     most = numba.config.NUMBA_NUM_THREADS
+    blocked = build_fv_mesh(raw, order_along=op.free_stream.velocity_world, sweep_blocks=blocks)
+    blocked_op = SpatialOperator(blocked, op.free_stream, settings.operator)
+    cases = (("sequential", 1, op, U0), ("blocks", blocks, blocked_op, renumbered(U0, op.mesh, blocked)))
     before = numba.get_num_threads()
     try:
-        table = {f"{label}_{n}_threads": step_ms(op, settings, U0, n, b)
-                 for label, b in (("sequential", 1), ("blocks", blocks)) for n in sorted({1, most})}
+        table = {f"{label}_{n}_threads": step_ms(on, settings, U, n, b)
+                 for label, b, on, U in cases for n in sorted({1, most})}
     finally:
         numba.set_num_threads(before)
     return {k: round(v, 1) for k, v in table.items()}

@@ -23,10 +23,11 @@ from test_cfd_block import (
 from jettison.services.cfd.euler.gas import free_stream_from_flow
 from jettison.services.cfd.euler.residual import SpatialOperator
 from jettison.services.cfd.flux.euler import normal_flux
+from jettison.services.cfd.mesh.cell_order import transverse_axis
 from jettison.services.cfd.settings import OperatorSettings
 from jettison.services.cfd.time.block import BlockImplicitUpdate
 from jettison.services.cfd.time.implicit import ImplicitUpdate
-from jettison.services.cfd.time.sweep_blocks import sweep_blocks, transverse_axis
+from jettison.services.cfd.time.sweep_blocks import sweep_blocks
 
 
 def test_blocks_are_equal_slabs_across_the_flow_each_swept_downstream():
@@ -137,3 +138,27 @@ def test_the_ramp_converges_to_the_sequential_answer_with_blocks():
     assert abs(p_blocked - p_sequential) < 1e-4 * p_sequential
     assert blocked.iterations <= 1.5 * sequential.iterations, (blocked.iterations, sequential.iterations)
 
+
+
+def test_the_mesh_numbers_its_cells_in_the_sweep_order():
+    """build_fv_mesh(sweep_blocks=B) numbers the cells block after block, upstream first
+    inside each (so that a blocked sweep walks the arrays forward); B = 1 is the
+    numbering it always had (the streamwise order alone)."""
+    from jettison.services.cfd.mesh.boxmesh import box_mesh
+    from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
+    from jettison.services.cfd.mesh.raw import Patch
+
+    raw = box_mesh((12, 8, 4), (3.0, 2.0, 1.0), patches={s: Patch(s, "farfield") for s in
+                                                          ("xmin", "xmax", "ymin", "ymax", "zmin", "zmax")},
+                   jitter=0.2, seed=5)
+    direction = np.array([1.0, 0.0, 0.0])
+    plain = build_fv_mesh(raw, order_along=direction)
+    assert np.array_equal(plain.raw_tet, build_fv_mesh(raw, order_along=direction, sweep_blocks=1).raw_tet)
+    assert np.all(np.diff(plain.cell_centroid @ direction) >= 0.0)
+    blocked = build_fv_mesh(raw, order_along=direction, sweep_blocks=4)
+    blocks = sweep_blocks(blocked.cell_centroid, direction, 4)
+    assert np.all(np.diff(blocks.block_of) >= 0)  # block after block
+    for b in range(4):
+        x = blocked.cell_centroid[blocks.block_of == b] @ direction
+        assert np.all(np.diff(x) >= 0.0)  # upstream first inside each
+    assert np.array_equal(blocks.order, np.arange(blocked.n_cells))

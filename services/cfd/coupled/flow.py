@@ -64,7 +64,7 @@ class CoupledFlow:
         self.free_stream = free_stream_from_flow(scenario["flow"])
         self.timers = Timers()
         started = time.perf_counter()
-        self.moving = MovingMesh(mesher, poses, watch=watch)
+        self.moving = MovingMesh(mesher, poses, watch=watch, sweep_blocks=settings.steady.sweep_blocks)
         self.timers.remesh_s += time.perf_counter() - started
         self.U = np.tile(self.free_stream.conservative(), (self.moving.mesh.n_cells, 1))
         self._restart()

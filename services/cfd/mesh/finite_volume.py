@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import CfdInputError
+from .cell_order import sweep_order
 from .raw import PATCH_KINDS, MirrorImage, Patch, RawMesh
 from .topology import OUTWARD_FACES, face_keys
 
@@ -92,13 +93,14 @@ def _match_boundary(raw: RawMesh, keys_single: np.ndarray) -> np.ndarray:
     return order[pos]
 
 
-def build_fv_mesh(raw: RawMesh, order_along: np.ndarray | None = None) -> FVMesh:
+def build_fv_mesh(raw: RawMesh, order_along: np.ndarray | None = None, sweep_blocks: int = 1) -> FVMesh:
     """Faces, owner/neighbour, normals, areas, volumes, centroids and patches of a RawMesh.
 
     Cells are renumbered by the projection of their centroids on `order_along` (default
-    the x axis; pass the free-stream direction), faces by their owner cell: neighbours
-    then sit close in memory (cache locality) and the streamwise LU-SGS sweep walks the
-    arrays in order. `raw_tet[c]` is the RawMesh tet of cell c.
+    the x axis; pass the free-stream direction), in `sweep_blocks` slabs across it one
+    after the other (mesh/cell_order.py; 1: no slabs), faces by their owner cell:
+    neighbours then sit close in memory (cache locality) and the implicit sweeps walk
+    the arrays in order. `raw_tet[c]` is the RawMesh tet of cell c.
     """
     nodes = np.ascontiguousarray(raw.nodes, dtype=np.float64)
     tets = np.ascontiguousarray(raw.tets, dtype=np.int64)
@@ -108,7 +110,7 @@ def build_fv_mesh(raw: RawMesh, order_along: np.ndarray | None = None) -> FVMesh
                                 f"expected one of {PATCH_KINDS}")
     volume, centroid = _tet_geometry(nodes, tets)
     direction = np.array([1.0, 0.0, 0.0]) if order_along is None else np.asarray(order_along, float)
-    raw_tet = np.argsort(centroid @ direction, kind="stable")
+    raw_tet, _ = sweep_order(centroid, direction, sweep_blocks)
     tets, volume, centroid = tets[raw_tet], volume[raw_tet], centroid[raw_tet]
     n_cells = tets.shape[0]
     local = tets[:, OUTWARD_FACES].reshape(-1, 3)  # (4M, 3), slot s = 4 c + k: the face opposite node k

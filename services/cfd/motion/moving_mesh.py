@@ -54,8 +54,9 @@ class MovingMesh:
 
     def __init__(self, mesher: Callable[[Poses], RawMesh], poses: Poses,
                  radii: BlendingRadii | None = None, watch: WatchSettings | None = None,
-                 flux_geometry: str = "end"):
+                 flux_geometry: str = "end", sweep_blocks: int = 1):
         self.mesher = mesher
+        self.sweep_blocks = sweep_blocks  # the cells' numbering (mesh/cell_order.py)
         self.radii = radii
         self.watch_settings = watch
         self.flux_geometry = flux_geometry
@@ -70,7 +71,9 @@ class MovingMesh:
         self.raw = raw
         self.reference_poses = {k: _pose(v) for k, v in poses.items()}
         self.poses = dict(self.reference_poses)
-        self.mesh: FVMesh = build_fv_mesh(raw)  # as (re)generated; the solver restarts on it
+        # As (re)generated; the solver restarts on it. (A checkpoint older than sweep_blocks
+        # has no such attribute: its meshes were numbered as one block.)
+        self.mesh: FVMesh = build_fv_mesh(raw, sweep_blocks=getattr(self, "sweep_blocks", 1))
         self.deformation = RigidBlendDeformation(raw, self.radii)
         self.watch = QualityWatch(raw.nodes, raw.tets, self.watch_settings)
         self.ale = AleGeometry(self.mesh, self.flux_geometry)

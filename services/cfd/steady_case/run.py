@@ -36,7 +36,8 @@ def solve_steady_on_mesh(scenario: dict, raw_mesh, progress=print) -> dict:
     settings = CfdSettings.from_scenario(scenario)
     started = time.perf_counter()
     free_stream = free_stream_from_flow(scenario["flow"])
-    mesh = build_fv_mesh(raw_mesh, order_along=free_stream.velocity_world)
+    mesh = build_fv_mesh(raw_mesh, order_along=free_stream.velocity_world,
+                         sweep_blocks=settings.steady.sweep_blocks)
     op = SpatialOperator(mesh, free_stream, settings.operator)
     U = np.tile(free_stream.conservative(), (mesh.n_cells, 1))
     monitor = monitor_for(op, scenario, settings.steady)

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from ..mesh.cell_order import sweep_order
+
 
 @dataclass(frozen=True)
 class SweepBlocks:
@@ -33,28 +35,15 @@ class SweepBlocks:
         return self.start.shape[0] - 1
 
 
-def transverse_axis(cell_centroid: np.ndarray, direction: np.ndarray) -> np.ndarray:
-    """The unit direction normal to `direction` along which the centroids spread most."""
-    d = direction / np.linalg.norm(direction)
-    across = cell_centroid - np.outer(cell_centroid @ d, d)
-    across -= across.mean(axis=0)
-    values, vectors = np.linalg.eigh(across.T @ across)
-    return vectors[:, np.argmax(values)]
-
-
 def sweep_blocks(cell_centroid: np.ndarray, direction: np.ndarray, n_blocks: int) -> SweepBlocks:
-    """Slabs of equal cell counts across the flow (see the module docstring); direction:
-    the free stream's, world."""
+    """Slabs of equal cell counts across the flow (mesh/cell_order.py, which numbers a
+    mesh's cells the same way); direction: the free stream's, world."""
     m = cell_centroid.shape[0]
-    streamwise = np.argsort(cell_centroid @ direction, kind="stable").astype(np.int64)
-    rank = np.empty_like(streamwise)
-    rank[streamwise] = np.arange(m)
     n_blocks = max(1, min(n_blocks, m))
-    block_of = np.zeros(m, np.int64)
-    if n_blocks > 1:
-        across = np.argsort(cell_centroid @ transverse_axis(cell_centroid, direction), kind="stable")
-        block_of[across] = np.arange(m) * n_blocks // m
-    order = streamwise[np.argsort(block_of[streamwise], kind="stable")]
+    order, block_of = sweep_order(cell_centroid, direction, n_blocks)
+    streamwise = order if n_blocks == 1 else np.argsort(cell_centroid @ direction, kind="stable")
+    rank = np.empty(m, np.int64)
+    rank[streamwise] = np.arange(m)
     start = np.searchsorted(block_of[order], np.arange(n_blocks + 1)).astype(np.int64)
     return SweepBlocks(order, start, block_of, rank)
 
