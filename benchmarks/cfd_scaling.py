@@ -44,14 +44,19 @@ def step_ms(op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, threads:
     U = U0.copy()
     mesh, vgn = op.mesh, op.face_vgn.copy()
 
+    used = []
+
     def one_step():
         op.move_to(mesh, vgn)
-        stepper.step(U)
+        used.append(stepper.step(U).subiterations)
 
     one_step()
+    used.clear()
     started = time.perf_counter()
     for _ in range(STEPS):
         one_step()
+    if len(set(used)) != 1 or used[0] != settings.dual.dual_subiterations:
+        print(f"  ({threads} threads, {blocks} blocks: sub-iterations per step {used})")
     return (time.perf_counter() - started) / STEPS * 1e3
 
 
