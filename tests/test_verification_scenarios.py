@@ -37,3 +37,22 @@ def test_a_coupling_step_scenario_varies_only_the_step_and_the_predictor(path):
     assert study["run"]["coupling_dt"] == pytest.approx(dt_ms * 1e-3, rel=1e-12)
     expected = "midpoint" if path.stem.endswith("midpoint") else "hold"
     assert study["dynamics"]["load_predictor"] == expected
+
+
+SOLVER_ONLY = {("run", "name"), ("cfd", "preset"), ("cfd", "dual_loads_tolerance"), ("cfd", "sweep_blocks")}
+
+
+@pytest.mark.parametrize("path", sorted((CONFIG / "verification").glob("sensitivity-*.toml")),
+                         ids=lambda p: p.stem)
+def test_a_sensitivity_scenario_varies_one_solver_setting_on_draft(path):
+    standard, study = load_scenario(CONFIG / "standard.toml"), load_scenario(path)
+    changed = differences(standard, study)
+    assert changed <= SOLVER_ONLY and len(changed - {("run", "name"), ("cfd", "preset")}) == 1
+    assert study["cfd"]["preset"] == "draft"
+
+
+@pytest.mark.parametrize("name", ["mesh-draft", "mesh-medium"])
+def test_a_mesh_study_scenario_varies_only_the_preset(name):
+    study = load_scenario(CONFIG / "verification" / f"{name}.toml")
+    standard = load_scenario(CONFIG / "standard.toml")
+    assert differences(standard, study) == {("run", "name"), ("cfd", "preset")}
