@@ -35,7 +35,9 @@ NON_DEFAULT = {
     "field_every": "3", "volume_every": "4", "steady_cache": "false",
     "block_cfl": "250.0", "block_cfl_growth": "1.2", "block_sweeps": "3", "block_first_order_drop": "1.5",
     "block_freeze_after": "30", "dual_scheme": '"block"', "base_pressure": '"correlation"',
-    "mirror_y": "false",
+    "mirror_y": "false", "sweep_blocks": "4", "loads_tolerance": "0.002", "loads_window": "40",
+    "loads_every": "4", "loads_min_drop": "1.5", "dual_loads_tolerance": "0.001",
+    "dual_min_subiterations": "3",
 }
 
 
