@@ -85,8 +85,8 @@ def test_a_killed_recorder_loses_at_most_the_last_second(tmp_path):
     scenario.write_text(scenario.read_text().replace("delay_s = 0.005", "delay_s = 0.02"))
     out = tmp_path / "run"
     launcher = _start(scenario, out)
-    _under_way(out, scenario, min_bytes=1)
-    time.sleep(3.0)  # well into the stepping, before a first chunk could have filled
+    _under_way(out, scenario)  # steps recorded: the stepping has begun (its start-up varies)
+    time.sleep(3.0)  # well into the stepping, before a 256 KiB chunk could have filled
     recorder = pids_of("jettison", "service recorder", str(scenario))
     os.kill(recorder[0], signal.SIGKILL)
     killed_ns = time.time_ns()
