@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .min_norm import min_norm_lstsq
 from .world import cross
 
 _EYE, _ZEROS = np.eye(3), np.zeros((3, 3))
@@ -56,7 +57,7 @@ def split_among_joints(body, joints: list, wrench: tuple[np.ndarray, np.ndarray]
             matrix[:3, k + 3:k + 6] = sign * _ZEROS
             matrix[3:, k + 3:k + 6] = sign * _EYE
         k += 6 if has_couple else 3
-    solution, *_ = np.linalg.lstsq(matrix, np.concatenate(wrench), rcond=None)
+    solution = min_norm_lstsq(matrix, np.concatenate(wrench))  # the same bits on any CPU
     split, k = {}, 0
     for joint, has_couple in layout:
         force = solution[k:k + 3]

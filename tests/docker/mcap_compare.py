@@ -15,13 +15,6 @@ import numpy as np
 from jettison.interface.mcap_reader import read_messages
 
 HEADER_FIELDS = ("run_id", "sender", "sent_ns")
-# Fields computed through LAPACK (the joint reactions' least-squares split,
-# services/dynamics/reactions.py): numpy's bundled OpenBLAS gives np.linalg.lstsq's
-# answer to the same inputs with other last bits in a container than on its host (same
-# versions and CPU; measured 1e-16 relative), while the state it does not feed stays
-# bit-identical. These are compared to LAPACK_REL_TOL of the field's largest entry.
-LAPACK_FIELDS = ("reaction_force_world", "reaction_moment_world")
-LAPACK_REL_TOL = 1e-12
 # The topics whose values are the physics: the same scenario must give the same values.
 PHYSICS_TOPICS = ("state/*", "springs/*", "joints/*", "events/*")
 
@@ -60,19 +53,8 @@ def first_difference(a: dict[str, list[dict]], b: dict[str, list[dict]]) -> str:
         if len(a[topic]) != len(b[topic]):
             return f"{topic}: {len(a[topic])} vs {len(b[topic])} messages"
         for n, (ma, mb) in enumerate(zip(a[topic], b[topic], strict=True)):
-            keys = sorted(k for k in set(ma) | set(mb) if not _same(k, ma.get(k), mb.get(k)))
-            if keys:
+            if ma != mb:
+                keys = sorted(k for k in set(ma) | set(mb) if ma.get(k) != mb.get(k))
                 return f"{topic} message {n}: fields {keys} differ: " + ", ".join(
                     f"{k}={ma.get(k)!r} vs {mb.get(k)!r}" for k in keys[:3])
     return ""
-
-
-def _same(field: str, x, y) -> bool:
-    """Exactly equal, or for a LAPACK_FIELDS vector equal to LAPACK_REL_TOL."""
-    if x == y:
-        return True
-    if field not in LAPACK_FIELDS or x is None or y is None:
-        return False
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    scale = max(float(np.max(np.abs(x))), float(np.max(np.abs(y))), 1e-300)
-    return x.shape == y.shape and float(np.max(np.abs(x - y))) <= LAPACK_REL_TOL * scale
