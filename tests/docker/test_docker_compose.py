@@ -5,8 +5,11 @@ from the same checkout. The image installs the same code (a wheel of this
 checkout) on the same dependency versions (docker/build.sh pins the image to this
 environment's `pip freeze`, and the wheels are the same files), and runs on the
 same CPU; the lockstep fixes the order of every computation. So every physics
-value (state/*, springs/*, joints/*, events/*) must be bitwise equal: the
-tolerance is zero. Only the header fields (run_id, sender, sent_ns) may differ.
+value (state/*, springs/*, joints/*, events/*) must be equal, its numbers to
+round-off: numpy's OpenBLAS may pick other kernels in the container than on the
+host (it did on the CI machine: SkylakeX against Haswell), so the small matrix
+products round differently (mcap_compare.FLOAT_REL_TOL, with the measured sizes).
+Only the header fields (run_id, sender, sent_ns) may differ.
 
 Message counts must match on every topic except the three whose count is set by
 the wall clock, not by the computation: coord/status (progress, at a wall-clock
