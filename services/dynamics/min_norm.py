@@ -55,14 +55,8 @@ def _cholesky_solve(M, y):
 @njit(cache=True)
 def _gram_factor(A):
     """F (n x r) with A^T A = F F^T, by pivoted Cholesky (see the module docstring)."""
-    m, n = A.shape
-    G = np.zeros((n, n))
-    for i in range(n):
-        for j in range(n):
-            s = 0.0
-            for k in range(m):
-                s += A[k, i] * A[k, j]
-            G[i, j] = s
+    n = A.shape[1]
+    G = _transposed_times_matrix(A, A)
     largest = 0.0
     for i in range(n):
         largest = max(largest, G[i, i])
@@ -87,34 +81,32 @@ def _gram_factor(A):
 
 
 @njit(cache=True)
-def min_norm_lstsq(A, b):
-    """x = A+ b: the least-squares solution of A x = b of smallest norm."""
+def _transposed_times(A, v):
+    """A^T v, summed in row order (the same bits on every machine)."""
     m, n = A.shape
-    c = np.zeros(n)
+    out = np.zeros(n)
     for i in range(n):
         s = 0.0
         for k in range(m):
-            s += A[k, i] * b[k]
-        c[i] = s
+            s += A[k, i] * v[k]
+        out[i] = s
+    return out
+
+
+@njit(cache=True)
+def _transposed_times_matrix(A, B):
+    """A^T B, column by column."""
+    out = np.zeros((A.shape[1], B.shape[1]))
+    for j in range(B.shape[1]):
+        out[:, j] = _transposed_times(A, B[:, j])
+    return out
+
+
+@njit(cache=True)
+def min_norm_lstsq(A, b):
+    """x = A+ b: the least-squares solution of A x = b of smallest norm."""
     F = _gram_factor(A)
-    r = F.shape[1]
-    M = np.zeros((r, r))
-    y = np.zeros(r)
-    for i in range(r):
-        s = 0.0
-        for k in range(n):
-            s += F[k, i] * c[k]
-        y[i] = s
-        for j in range(r):
-            s = 0.0
-            for k in range(n):
-                s += F[k, i] * F[k, j]
-            M[i, j] = s
+    M = _transposed_times_matrix(F, F)
+    y = _transposed_times(F, _transposed_times(A, b))
     w = _cholesky_solve(M, _cholesky_solve(M, y))
-    x = np.zeros(n)
-    for i in range(n):
-        s = 0.0
-        for k in range(r):
-            s += F[i, k] * w[k]
-        x[i] = s
-    return x
+    return _transposed_times(F.T, w)  # F w
