@@ -74,6 +74,7 @@ def test_the_watched_bodies_are_the_free_ones():
     scenario = {"bodies": {"core": {"fixed": True}, "booster": {}}}
     assert watched_bodies(scenario, {"core", "booster"}) == ["booster"]
     assert watched_bodies({"bodies": {"core": {"fixed": True}}}, {"core"}) == ["core"]
+    assert watched_bodies({"bodies": {"core": {"fixed": True}}}, {"core", "image"}) == ["core"]  # no cm_world
 
 
 def _ramp_case(order: int = 2):

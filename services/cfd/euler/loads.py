@@ -70,7 +70,7 @@ def loaded_bodies(mesh: FVMesh) -> set[str]:
 
 
 def integrate_loads(mesh: FVMesh, pressure: np.ndarray, p_ref: float,
-                    moment_points_world: dict[str, np.ndarray]) -> dict[str, dict]:
+                    moment_points_world: dict[str, np.ndarray], parts: bool = True) -> dict[str, dict]:
     """{body: {"force": [N], "moment": [N m], "parts": {part: {"force", "moment"}}}} of
     the whole body (mirrors included), world frame.
 
@@ -79,16 +79,17 @@ def integrate_loads(mesh: FVMesh, pressure: np.ndarray, p_ref: float,
     mirror image's (loaded_bodies). "parts" splits the same faces by the mesh's wall
     parts (mesh/parts.py: nose, afterbody, base, ...; empty where the mesh has none),
     each part's moment about the same point; the parts sum to the totals to round-off.
+    parts=False leaves "parts" empty (the steady solve's loads stop samples the totals often).
     """
     loads = {}
     for body, point in moment_points_world.items():
         x, dF, part = whole_body_faces(mesh, pressure, p_ref, body)
         dM = np.cross(x - np.asarray(point, float), dF)
-        parts = {mesh.part_names[k]: {"force": dF[part == k].sum(axis=0).tolist(),
+        split = {mesh.part_names[k]: {"force": dF[part == k].sum(axis=0).tolist(),
                                       "moment": dM[part == k].sum(axis=0).tolist()}
-                 for k in np.unique(part[part >= 0])}
+                 for k in np.unique(part[part >= 0])} if parts else {}
         loads[body] = {"force": dF.sum(axis=0).tolist(), "moment": dM.sum(axis=0).tolist(),
-                       "parts": parts}
+                       "parts": split}
     return loads
 
 

@@ -70,11 +70,11 @@ class LoadsMonitor:
 
 
 def watched_bodies(scenario: dict, loaded: set[str]) -> list[str]:
-    """The bodies whose loads end a solve: the free ones the mesh loads (a fixed body's
-    loads move nothing), or every loaded body where none is free."""
+    """The bodies whose loads end a solve: the scenario's free ones the mesh loads (a
+    fixed body's loads move nothing), or every loaded scenario body where none is free."""
     bodies = scenario.get("bodies", {})
-    free = sorted(b for b in loaded if b in bodies and not bodies[b].get("fixed", False))
-    return free or sorted(loaded)
+    known = sorted(b for b in loaded if b in bodies)
+    return [b for b in known if not bodies[b].get("fixed", False)] or known
 
 
 class LoadsProbe:
@@ -90,24 +90,19 @@ class LoadsProbe:
         self.lengths = np.array([float(np.max(np.ptp(x, axis=0))) for x in walls])  # extent, m
 
     def __call__(self, points: dict[str, np.ndarray]) -> np.ndarray:
-        from ..euler.loads import wall_pressure, whole_body_faces
+        from ..euler.loads import integrate_loads, wall_pressure
 
-        mesh, p_ref = self.op.mesh, self.op.free_stream.pressure
-        pressure = wall_pressure(mesh, self.op.face_flux)
-        rows = []
-        for body in self.bodies:
-            x, dF, _ = whole_body_faces(mesh, pressure, p_ref, body)
-            moment = np.cross(x - np.asarray(points[body], float), dF).sum(axis=0)
-            rows.append(np.concatenate([dF.sum(axis=0), moment]))
-        return np.array(rows)
+        mesh = self.op.mesh
+        loads = integrate_loads(mesh, wall_pressure(mesh, self.op.face_flux), self.op.free_stream.pressure,
+                                {b: points[b] for b in self.bodies}, parts=False)
+        return np.array([loads[b]["force"] + loads[b]["moment"] for b in self.bodies])
 
 
 def probe_for(op, scenario: dict) -> LoadsProbe | None:
     """A LoadsProbe of the watched bodies (watched_bodies) of the scenario, or None."""
     from ..euler.loads import loaded_bodies
 
-    known = scenario.get("bodies", {})
-    bodies = [b for b in watched_bodies(scenario, loaded_bodies(op.mesh)) if b in known]
+    bodies = watched_bodies(scenario, loaded_bodies(op.mesh))
     return LoadsProbe(op, bodies) if bodies else None
 
 
