@@ -33,11 +33,12 @@ def slabs(centroid: np.ndarray, direction: np.ndarray, n_blocks: int) -> np.ndar
 
 
 def sweep_order(centroid: np.ndarray, direction: np.ndarray,
-                n_blocks: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """(order, block_of): the cells block after block, each upstream first (stable: ties
-    keep their given order), and each cell's block; one block is the streamwise order."""
+                n_blocks: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(order, block_of, streamwise): the cells block after block, each upstream first
+    (stable: ties keep their given order), each cell's block, and the cells in streamwise
+    order regardless of blocks; with one block, order is streamwise."""
     streamwise = np.argsort(centroid @ direction, kind="stable").astype(np.int64)
     block_of = slabs(centroid, direction, max(1, min(n_blocks, centroid.shape[0])))
     if n_blocks <= 1:
-        return streamwise, block_of
-    return streamwise[np.argsort(block_of[streamwise], kind="stable")], block_of
+        return streamwise, block_of, streamwise
+    return streamwise[np.argsort(block_of[streamwise], kind="stable")], block_of, streamwise

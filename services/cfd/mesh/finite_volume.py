@@ -110,7 +110,7 @@ def build_fv_mesh(raw: RawMesh, order_along: np.ndarray | None = None, sweep_blo
                                 f"expected one of {PATCH_KINDS}")
     volume, centroid = _tet_geometry(nodes, tets)
     direction = np.array([1.0, 0.0, 0.0]) if order_along is None else np.asarray(order_along, float)
-    raw_tet, _ = sweep_order(centroid, direction, sweep_blocks)
+    raw_tet, _, _ = sweep_order(centroid, direction, sweep_blocks)
     tets, volume, centroid = tets[raw_tet], volume[raw_tet], centroid[raw_tet]
     n_cells = tets.shape[0]
     local = tets[:, OUTWARD_FACES].reshape(-1, 3)  # (4M, 3), slot s = 4 c + k: the face opposite node k

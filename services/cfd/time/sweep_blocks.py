@@ -40,8 +40,7 @@ def sweep_blocks(cell_centroid: np.ndarray, direction: np.ndarray, n_blocks: int
     mesh's cells the same way); direction: the free stream's, world."""
     m = cell_centroid.shape[0]
     n_blocks = max(1, min(n_blocks, m))
-    order, block_of = sweep_order(cell_centroid, direction, n_blocks)
-    streamwise = order if n_blocks == 1 else np.argsort(cell_centroid @ direction, kind="stable")
+    order, block_of, streamwise = sweep_order(cell_centroid, direction, n_blocks)
     rank = np.empty(m, np.int64)
     rank[streamwise] = np.arange(m)
     start = np.searchsorted(block_of[order], np.arange(n_blocks + 1)).astype(np.int64)
