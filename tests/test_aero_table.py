@@ -42,6 +42,23 @@ def test_multilinear_data_is_reproduced_everywhere():
         assert not outside
 
 
+def test_interpolation_equals_scipys_on_arbitrary_data_nodes_and_edges_included():
+    """A second method: scipy's RegularGridInterpolator on random node values, at random
+    points, at nodes and on the grid's faces (where a cell's upper corner has weight 0 or 1)."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    rng = np.random.default_rng(11)
+    force, moment = rng.normal(size=(5, 4, 8, 3)), rng.normal(size=(5, 4, 8, 3))
+    table = AeroTable(dict(AXES), {"b": force}, {"b": moment}, {"b": 1.0}, {"source": "test"})
+    scipy_ = RegularGridInterpolator(tuple(AXES.values()), np.concatenate([force, moment], axis=-1))
+    points = [{k: rng.uniform(v[0], v[-1]) for k, v in AXES.items()} for _ in range(100)]
+    points += [{k: rng.choice(v) for k, v in AXES.items()} for _ in range(30)]
+    points += [{k: v[0] if k == "dx_m" else v[-1] for k, v in AXES.items()}]
+    for p in points:
+        got = np.concatenate(table.loads("b", p)[:2])
+        np.testing.assert_allclose(got, scipy_([list(p.values())])[0], rtol=1e-13, atol=1e-13)
+
+
 def test_smooth_data_between_nodes_within_the_interpolation_bound():
     """Multilinear error <= sum_i h_i² max|∂²f/∂x_i²| / 8 (per-axis linear bound)."""
     f = lambda x, y, z: np.sin(x) * np.cos(0.5 * y) + 0.01 * z**2  # noqa: E731

@@ -71,13 +71,12 @@ class AeroTableProvider(Participant):
             rel = frames.relative_motion(ref, inputs[topics.state(body)])
             point = pose_coordinates(rel["position"], rel["yaw_deg"], self.initial[body],
                                      self.table.mirror[body])
-            force, moment, outside = self.table.loads(body, point)
+            force, moment, outside, infeasible = self.table.lookup(body, point)
             out[topics.loads(body)] = messages.make(
                 "jettison.BodyLoads", body=body, force_world=rotation @ force,
                 moment_world=rotation @ moment)
             if outside:
                 events += self._once("aero_table_clamped", body, t + dt, point)
-            infeasible = self.table.infeasible_support(point)
             if len(infeasible):
                 events += self._once("aero_table_infeasible", body, t + dt, point,
                                      infeasible_nodes=len(infeasible))

@@ -23,7 +23,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import RegularGridInterpolator
+
+from .multilinear import cell_of, interpolate, weighted_corners
 
 AXES = ("dx_m", "dy_m", "yaw_deg")
 
@@ -43,12 +44,13 @@ class AeroTable:
             if values.ndim != 1 or len(values) < 2 or np.any(np.diff(values) <= 0):
                 raise ValueError(f"table axis {name}: needs >= 2 increasing values, got {values}")
         shape = tuple(len(v) for v in grid)
-        self._interp = {}
+        self._data = {}  # body -> (*shape, 6): force then moment
         for body in self.force:
             data = np.concatenate([self.force[body], self.moment[body]], axis=-1)
             if data.shape != (*shape, 6):
                 raise ValueError(f"table body {body}: loads of shape {data.shape}, grid {shape}")
-            self._interp[body] = RegularGridInterpolator(grid, data, method="linear")
+            self._data[body] = data
+        self._grid = [v.tolist() for v in grid]  # Python floats: a lookup per step stays cheap
         if self.feasible is None:
             self.feasible = np.ones(shape, bool)
         self.feasible = np.asarray(self.feasible, bool)
@@ -59,32 +61,36 @@ class AeroTable:
     def bodies(self) -> list[str]:
         return list(self.force)
 
-    def clamp(self, point: dict[str, float]) -> tuple[np.ndarray, bool]:
+    def clamp(self, point: dict[str, float]) -> tuple[list[float], bool]:
         """The grid coordinates of a pose, clamped to the grid; True when it was outside."""
-        x = np.array([point[name] for name in self.axes])
-        lo = np.array([v[0] for v in self.axes.values()])
-        hi = np.array([v[-1] for v in self.axes.values()])
-        clamped = np.clip(x, lo, hi)
-        return clamped, bool(np.any(clamped != x))
+        x = [float(point[name]) for name in self.axes]
+        clamped = [min(max(v, grid[0]), grid[-1]) for v, grid in zip(x, self._grid, strict=True)]
+        return clamped, clamped != x
+
+    def lookup(self, body: str, point: dict[str, float]) -> tuple[np.ndarray, np.ndarray, bool, np.ndarray]:
+        """(force, moment, outside, infeasible_support) of `body` at a pose: loads() and
+        infeasible_support() from one search of the grid."""
+        x, outside = self.clamp(point)
+        lower, weight = cell_of(x, self._grid)
+        value = interpolate(self._data[body], lower, weight)
+        return value[:3], value[3:], outside, self._infeasible(lower, weight)
 
     def loads(self, body: str, point: dict[str, float]) -> tuple[np.ndarray, np.ndarray, bool]:
         """(force, moment, outside) of `body` at a pose given by axis values."""
-        x, outside = self.clamp(point)
-        value = self._interp[body](x[None, :])[0]
-        return value[:3], value[3:], outside
+        return self.lookup(body, point)[:3]
 
     def infeasible_support(self, point: dict[str, float]) -> np.ndarray:
         """Grid indices (n, ndim) of the infeasible nodes that carry weight in the
         multilinear interpolation at `point` (clamped): the corners of its cell, less
         those with zero weight (a point on a face or node uses only those nodes)."""
         x, _ = self.clamp(point)
-        per_axis = []
-        for value, grid in zip(x, self.axes.values(), strict=True):
-            i = int(np.clip(np.searchsorted(grid, value, side="right") - 1, 0, len(grid) - 2))
-            w = (value - grid[i]) / (grid[i + 1] - grid[i])
-            per_axis.append([j for j, weight in ((i, 1.0 - w), (i + 1, w)) if weight > 0.0])
-        corners = np.array(np.meshgrid(*per_axis, indexing="ij")).reshape(len(x), -1).T
-        return corners[~self.feasible[tuple(corners.T)]]
+        return self._infeasible(*cell_of(x, self._grid))
+
+    def _infeasible(self, lower: list[int], weight: list[float]) -> np.ndarray:
+        if self.feasible[tuple(slice(i, i + 2) for i in lower)].all():
+            return np.zeros((0, len(lower)), np.int64)  # the common case, without listing corners
+        infeasible = [c for c in weighted_corners(lower, weight) if not self.feasible[c]]
+        return np.array(infeasible, np.int64).reshape(-1, len(lower))
 
     def save(self, path: str | Path) -> None:
         arrays = {f"axis:{k}": v for k, v in self.axes.items()}
