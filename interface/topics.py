@@ -21,6 +21,8 @@
 
 from __future__ import annotations
 
+import functools
+
 ROOT = "jettison"
 
 
@@ -112,6 +114,7 @@ SCHEMA_OF = (
 )
 
 
+@functools.lru_cache(maxsize=4096)  # every arriving message asks; a run has a few dozen keys
 def schema_of(suffix_key: str) -> str | None:
     """The schema a key must carry, or None where the table above does not fix one."""
     return next((schema for pattern, schema in SCHEMA_OF if matches(pattern, suffix_key)), None)

@@ -3,8 +3,11 @@
 For studies of many cheap cases (a Monte Carlo of the table-driven standard case), where
 starting four processes and passing every message through Zenoh costs several times the
 physics. The same participant classes take the same steps in the same order and see the
-same messages: each is stamped, encoded and decoded as on the bus (msgpack arrays become
-numpy arrays the same way), the inputs of a step are chosen by the runner's own InputBook
+same messages: each is stamped and encoded as on the bus, and one that a participant
+reads or summary.json uses is decoded and checked as a receiver would (msgpack arrays
+become numpy arrays the same way); one that only the recorder takes (springs, joints,
+step commands) goes to the recording as bytes, as on the bus, where the recorder does
+not decode what it keeps. The inputs of a step are chosen by the runner's own InputBook
 from the coordinator's own ledger, and the recorder writes the same MCAP, from which
 summary.json is made as always. tests/test_in_process.py checks that the states and the
 summary equal those of `jettison run` bit for bit.
@@ -45,19 +48,26 @@ class LocalBus:
         self.ledger = Ledger()
         self.published: dict[str, int] = {}  # of the participant whose step runs now
 
-    def publish(self, sender: str, suffix: str, body: dict, step: int, t: float) -> dict:
-        payload = messages.encode(messages.stamp(body, self.run_id, sender, step, t))
-        message = messages.decode_checked(payload, topics.schema_of(suffix))
+    def publish(self, sender: str, suffix: str, body: dict, step: int, t: float) -> None:
+        stamped = messages.stamp(body, self.run_id, sender, step, t)
+        payload = messages.encode(stamped)
+        books = self._books_of(suffix)
+        if books or self.collected.kind_of(suffix) is not None:
+            message = messages.decode_checked(payload, topics.schema_of(suffix))
+        else:  # on the bus only the recorder takes it, and keeps its bytes unread
+            message = stamped
         self.recorder.record_decoded(suffix, payload, message)
         self.collected.add(suffix, message)
+        for book in books:
+            book.keep(suffix, message)
+        self.published[suffix] = self.published.get(suffix, 0) + 1
+
+    def _books_of(self, suffix: str) -> list[InputBook]:
         books = self.routes.get(suffix)
         if books is None:  # matching patterns per message cost more than the physics' messages
             books = self.routes[suffix] = [book for participant, book in self.readers
                                            if any(topics.matches(p, suffix) for p in participant.reads)]
-        for book in books:
-            book.keep(suffix, message)
-        self.published[suffix] = self.published.get(suffix, 0) + 1
-        return message
+        return books
 
 
 class InProcessRun:
