@@ -122,6 +122,11 @@ def test_grid_spec_and_mirrored_poses():
     np.testing.assert_array_equal(grid["dy_m"], [0.0, 0.5])
     with pytest.raises(ValueError, match="missing axes"):
         parse_grid("dx=0:1:3")
+    listed = parse_grid("dx=0;0.25;1,dy=0:0.5:2,yaw=-3;0")
+    np.testing.assert_array_equal(listed["dx_m"], [0.0, 0.25, 1.0])
+    np.testing.assert_array_equal(listed["yaw_deg"], [-3.0, 0.0])
+    with pytest.raises(ValueError, match="increasing"):
+        parse_grid("dx=0;1;0.5,dy=0:0.5:2,yaw=0:4:3")
     scenario = load_scenario(CONFIG / "standard.toml")
     poses = poses_at(scenario, {"dx_m": 0.3, "dy_m": 0.2, "yaw_deg": 2.0})
     (pr, qr), (pl, ql) = poses["booster_right"], poses["booster_left"]

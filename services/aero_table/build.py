@@ -29,27 +29,37 @@ from .table import AXES, AeroTable
 FILL_RULE = ("an infeasible node takes the loads of the first feasible node at larger dy in "
              "its (dx, yaw) column, else of the feasible node nearest in grid index distance")
 
-SPEC_HELP = "axis=start:stop:count,... over dx (m), dy (m), yaw (deg), e.g. dx=0:1:3,dy=0:0.5:3,yaw=0:4:3"
+SPEC_HELP = ("axis=start:stop:count or axis=v1;v2;..., comma-separated, over dx (m), dy (m), yaw (deg), "
+             "e.g. dx=0:1:3,dy=0;0.1;0.5,yaw=0:4:3")
 
 
 def parse_grid(spec: str) -> dict[str, np.ndarray]:
-    """'dx=0:1:3,dy=0:0.5:2,yaw=0:4:3' -> {dx_m: [...], dy_m: [...], yaw_deg: [...]}"""
+    """'dx=0:1:3,dy=0;0.1;0.5,yaw=0:4:3' -> {dx_m: [0, 0.5, 1], dy_m: [0, 0.1, 0.5], ...}:
+    evenly spaced (start:stop:count) or listed (increasing values; nodes where the loads
+    change fastest, near the core)."""
     names = {"dx": "dx_m", "dy": "dy_m", "yaw": "yaw_deg"}
     grid = {}
     for part in filter(None, (p.strip() for p in spec.split(","))):
         name, _, rng = part.partition("=")
-        try:
-            start, stop, count = rng.split(":")
-            values = np.linspace(float(start), float(stop), int(count))
-        except ValueError:
-            raise ValueError(f"--grid {part!r}: expected axis=start:stop:count") from None
-        if name not in names or int(count) < 2:
-            raise ValueError(f"--grid {part!r}: axis must be one of {list(names)} with count >= 2")
+        values = _axis_values(part, rng)
+        if name not in names or len(values) < 2 or np.any(np.diff(values) <= 0):
+            raise ValueError(f"--grid {part!r}: axis must be one of {list(names)} "
+                             "with >= 2 increasing values")
         grid[names[name]] = values
     missing = [a for a in AXES if a not in grid]
     if missing:
         raise ValueError(f"--grid {spec!r}: missing axes {missing}")
     return {a: grid[a] for a in AXES}
+
+
+def _axis_values(part: str, rng: str) -> np.ndarray:
+    try:
+        if ";" in rng:
+            return np.array([float(v) for v in rng.split(";")])
+        start, stop, count = rng.split(":")
+        return np.linspace(float(start), float(stop), int(count))
+    except ValueError:
+        raise ValueError(f"--grid {part!r}: expected axis=start:stop:count or axis=v1;v2;...") from None
 
 
 def tabulated_bodies(scenario: dict) -> dict[str, float]:
