@@ -198,6 +198,9 @@ def add_cli(subparsers) -> None:
     build.add_argument("--workers", type=int, default=2)
     build.add_argument("--out", required=True, help="the table file (.npz)")
     build.set_defaults(func=_cmd_build)
+    from .damping import add_cli as add_damping_cli  # damping.py imports this module
+
+    add_damping_cli(sub)
 
 
 def _cmd_build(args) -> int:

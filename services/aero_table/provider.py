@@ -2,7 +2,9 @@
 
 It uses nothing but `jettison.interface` (and numpy/scipy): it reads the bodies'
 states, places each tabulated body in the table by its pose relative to the
-reference body, and publishes its interpolated force and moment on loads/<body>.
+reference body, and publishes its interpolated force and moment on loads/<body>, the
+moment with the table's rate damping (table.py) of the body's rotation relative to the
+reference body.
 Options: `table` (the file, relative to the scenario file that names it).
 
 Events on events/aero_table, once per body each: `aero_table_clamped` when a pose
@@ -68,10 +70,13 @@ class AeroTableProvider(Participant):
         out: dict = {}
         events = []
         for body in self.table.bodies:
-            rel = frames.relative_motion(ref, inputs[topics.state(body)])
+            state = inputs[topics.state(body)]
+            rel = frames.relative_motion(ref, state)
             point = pose_coordinates(rel["position"], rel["yaw_deg"], self.initial[body],
                                      self.table.mirror[body])
             force, moment, outside, infeasible = self.table.lookup(body, point)
+            omega_rel = rotation.T @ (state["angular_velocity_world"] - ref["angular_velocity_world"])
+            moment = moment + self.table.damping_moment(body, omega_rel)
             out[topics.loads(body)] = messages.make(
                 "jettison.BodyLoads", body=body, force_world=rotation @ force,
                 moment_world=rotation @ moment)

@@ -14,6 +14,15 @@ its edge and reported (never silently extrapolated).
 clear of the others by a margin); the loads at the other nodes are filled by the
 builder's rule, and `infeasible_support` tells when an interpolated value leans on
 such a node. A table without a mask (older files) counts every node as feasible.
+
+What a table of steady solutions misses is the bodies' motion: a booster yawing at r
+feels a moment against its rotation that no steady pose has (measured along the
+coupled standard case: the quasi-steady yaw-moment impulse 11 % too large). So a
+table may carry `rate_damping` D (3 x 3, N m s/rad, core axes, for a body at y > 0):
+the moment about the CM adds D ω, ω the body's angular velocity relative to the
+core in core axes; a mirrored body (y < 0) takes S D S, S = diag(1, -1, 1), since
+moment and angular velocity are both axial vectors. D is identified from a coupled
+run (damping.py); a table without one (older files) adds nothing.
 """
 
 from __future__ import annotations
@@ -27,6 +36,7 @@ import numpy as np
 from .multilinear import cell_of, interpolate, weighted_corners
 
 AXES = ("dx_m", "dy_m", "yaw_deg")
+MIRROR_Y = np.diag([1.0, -1.0, 1.0])
 
 
 @dataclass
@@ -37,6 +47,7 @@ class AeroTable:
     mirror: dict[str, float]  # body -> +1 or -1 (a body starting at y < 0)
     provenance: dict
     feasible: np.ndarray | None = None  # bool over the grid; None: all feasible
+    rate_damping: np.ndarray | None = None  # (3, 3) N m s/rad, see the module docstring
 
     def __post_init__(self):
         grid = tuple(self.axes.values())
@@ -54,6 +65,10 @@ class AeroTable:
         if self.feasible is None:
             self.feasible = np.ones(shape, bool)
         self.feasible = np.asarray(self.feasible, bool)
+        given = np.zeros((3, 3)) if self.rate_damping is None else self.rate_damping
+        self.rate_damping = np.asarray(given, float)
+        if self.rate_damping.shape != (3, 3):
+            raise ValueError(f"table rate_damping of shape {self.rate_damping.shape}, expected (3, 3)")
         if self.feasible.shape != shape:
             raise ValueError(f"table feasible mask of shape {self.feasible.shape}, grid {shape}")
 
@@ -74,6 +89,13 @@ class AeroTable:
         lower, weight = cell_of(x, self._grid)
         value = interpolate(self._data[body], lower, weight)
         return value[:3], value[3:], outside, self._infeasible(lower, weight)
+
+    def damping_moment(self, body: str, omega_rel_core: np.ndarray) -> np.ndarray:
+        """The moment (N m, core axes) that the body's rotation relative to the core adds."""
+        damping = self.rate_damping
+        if self.mirror[body] < 0.0:
+            damping = MIRROR_Y @ damping @ MIRROR_Y
+        return damping @ np.asarray(omega_rel_core, float)
 
     def loads(self, body: str, point: dict[str, float]) -> tuple[np.ndarray, np.ndarray, bool]:
         """(force, moment, outside) of `body` at a pose given by axis values."""
@@ -97,6 +119,7 @@ class AeroTable:
         arrays |= {f"force:{b}": v for b, v in self.force.items()}
         arrays |= {f"moment:{b}": v for b, v in self.moment.items()}
         arrays["feasible"] = self.feasible
+        arrays["rate_damping"] = self.rate_damping
         meta = {"provenance": self.provenance, "mirror": self.mirror, "axes": list(self.axes)}
         np.savez_compressed(path, meta=np.array(json.dumps(meta)), **arrays)
 
@@ -107,9 +130,10 @@ class AeroTable:
             axes = {k: f[f"axis:{k}"] for k in meta["axes"]}
             bodies = [k.split(":", 1)[1] for k in f.files if k.startswith("force:")]
             feasible = f["feasible"] if "feasible" in f.files else None
+            damping = f["rate_damping"] if "rate_damping" in f.files else None
             return cls(axes, {b: f[f"force:{b}"] for b in bodies},
                        {b: f[f"moment:{b}"] for b in bodies}, meta["mirror"], meta["provenance"],
-                       feasible)
+                       feasible, damping)
 
 
 def pose_coordinates(rel_position: np.ndarray, yaw_deg: float, initial_position: np.ndarray,
