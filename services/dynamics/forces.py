@@ -4,8 +4,8 @@ A push is (body, force_world N, point_world m, couple_world N m). The force set 
 a moment is gravity at each free body's CM, the coupling loads (force at the CM and
 moment about it, held over the coupling step), the active springs and the burning
 thrusters. DART clears external forces after each step, so a kick is re-applied
-before every DART step; `apply_kick` also returns, per body, the resultant force and
-the moment about the CM that it applied, for the joint reactions.
+before every DART step, as each body's resultant force at its CM and moment about it;
+`apply_kick` returns those too, for the joint reactions.
 """
 
 from __future__ import annotations
@@ -33,7 +33,8 @@ def force_set(bodies: dict[str, Body], gravity_world: np.ndarray, loads: dict,
 
 
 def apply_kick(bodies: dict[str, Body], weighted) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Add every weighted push to DART; {body: (force_world, moment_world about the CM)}."""
+    """Put the weighted pushes onto DART as one force at each body's CM and one couple;
+    {body: (force_world, moment_world about the CM)}, what DART was given."""
     applied: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for pushes, weight in weighted:
         for name, force, point, couple in pushes:
@@ -43,13 +44,16 @@ def apply_kick(bodies: dict[str, Body], weighted) -> dict[str, tuple[np.ndarray,
             # weight >= 0, so weight * ZERO is ZERO to the bit (+0.0): no new array.
             weighted_couple = ZERO if couple is ZERO and weight >= 0.0 else weight * couple
             _add(body, applied, weight * force, point, weighted_couple)
+    # One call pair per body, not per push: each dartpy call costs microseconds.
+    for name, (force, moment) in applied.items():
+        node = bodies[name].node
+        node.addExtForce(force, bodies[name].position_world(), False, False)
+        node.addExtTorque(moment, False)
     return applied
 
 
 def _add(body: Body, applied: dict, force: np.ndarray, point_world: np.ndarray,
          couple: np.ndarray) -> None:
-    body.node.addExtForce(force, point_world, False, False)
-    body.node.addExtTorque(couple, False)
     f, m = applied.get(body.name) or (ZERO, ZERO)
     arm = point_world - body.position_world()
     applied[body.name] = (f + force, m + couple + cross(arm, force))
