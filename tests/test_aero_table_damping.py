@@ -101,3 +101,21 @@ def test_identification_recovers_the_damping_of_a_table_driven_run(tmp_path):
     found = identify(damped, tmp_path / "run", every_s=0.02, progress=lambda _line: None, steady=undamped)
     assert found["samples"] == 15 and found["body"] == "booster_right"
     assert abs(found["n_r_n_m_s"] + 3000.0) < 1e-6 and found["rms_after_n_m"] < 1e-6
+
+
+def test_table_check_of_a_run_of_the_same_table_finds_no_difference(tmp_path):
+    """The check's plumbing: a "coupled" run that is itself driven by the table is matched
+    by the check's own table-driven run exactly, figure for figure."""
+    import json
+
+    from jettison.in_process import run_in_process
+    from jettison.verification.table_check import compare
+
+    case = tmp_path / "case.toml"
+    case.write_text(f'extends = "{CONFIG / "standard-aerotable.toml"}"\n[run]\nt_end = 0.2\n')
+    run_in_process(case, tmp_path / "reference")
+    (tmp_path / "reference" / "run.json").write_text(json.dumps({"scenario_path": str(case)}))
+    result = compare(CONFIG / "tables" / "standard-draft.npz", [tmp_path / "reference"], tmp_path / "check")
+    right = result["cases"]["reference"]["booster_right"]
+    assert right["table"] == right["coupled"] and right["table"]["dY_from_t0_m"] > 0.0
+    assert set(right["difference_pct"].values()) == {0.0}
