@@ -162,3 +162,41 @@ def test_a_dual_time_step_stopped_on_its_loads_is_within_the_contraction_bound()
 def test_a_tolerance_that_is_met_at_once_still_runs_the_minimum():
     stats, _, _ = _ramp_dual_step(1.0, 10)
     assert stats.subiterations == DualTimeSettings().dual_min_subiterations + 1
+
+
+def test_the_progress_eta_of_a_solve_stopped_on_its_loads_aims_at_that_stop():
+    """The ramp stopped on its loads (as above): once the loads change has been measured
+    for a few samples, the reported end (iteration + time left, at one clock tick per
+    iteration) is within 35 % of the iteration the solve really stops at (measured: 138-142
+    for 110), which the residual's own ETA (towards 8 orders) misses by far more (169-175):
+    so the check can fail."""
+    from jettison.interface.progress import IterationProgress
+
+    settings = SteadySettings(scheme="block", iterations=600, residual_drop=8.0)
+    op, fs = _ramp_case()
+    U = np.tile(fs.conservative(), (op.mesh.n_cells, 1))
+    monitor = LoadsMonitor(lambda: _ramp_loads(op, fs), np.array([LENGTH]), 1e-3, 30, 5)
+    ticks = iter(range(10_000))
+    watch = IterationProgress(None, "steady flow", settings.iterations, settings.residual_drop,
+                              clock=lambda: float(next(ticks)), loads_tolerance=1e-3)
+    predicted, residual_only = {}, {}
+
+    def watched(it, drop, change):
+        watch(it, drop, change)
+        if len(watch.loads) >= 3:
+            predicted[it] = it + watch.eta_s()
+            residual_only[it] = it + IterationProgress.eta_s(_without_loads(watch))
+
+    stopped = SteadySolver(op, settings).solve(U, watch=watched, loads=monitor)
+    assert stopped.stopped_on == "loads" and predicted
+    end = stopped.iterations
+    assert max(abs(p - end) / end for p in predicted.values()) <= 0.35
+    assert max(abs(p - end) / end for p in residual_only.values()) > 0.35
+
+
+def _without_loads(watch):
+    import copy
+
+    plain = copy.copy(watch)
+    plain.loads_tolerance = 0.0
+    return plain

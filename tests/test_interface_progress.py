@@ -57,6 +57,34 @@ def test_a_residual_that_jumps_up_goes_on_at_the_mean_rate():
     assert convergence_eta_s(drops, times, 6.0, 5000) == pytest.approx(expected, rel=1e-9)
 
 
+def test_samples_every_few_iterations_give_the_same_exact_answer():
+    """The loads stop samples every 5 iterations: with the iterations given, a geometric
+    decay still gives the exact time left, in iterations and not in samples."""
+    q, per_it, every = 0.9, 0.25, 5
+    its = list(range(0, 101, every))
+    drops = [-i * math.log10(q) for i in its]
+    times = [per_it * i for i in its]
+    expected = (6.0 - drops[-1]) / -math.log10(q) * per_it
+    assert convergence_eta_s(drops, times, 6.0, 2000, iterations=its) == pytest.approx(expected, rel=1e-9)
+
+
+def test_a_solve_that_stops_on_its_loads_reports_the_sooner_stop():
+    """Residual falling 0.02 orders per iteration (6 orders at 300), loads' change falling
+    geometrically from 1e-1 by 0.04 orders per iteration (1e-3 at 50 iterations after its
+    first sample): the time left is the loads stop's, exactly; with no loads change known
+    (or after a reset) it is the residual's."""
+    clock = iter(0.1 * i for i in range(10_000))
+    watch = IterationProgress(None, "steady flow", 2000, 6.0, clock=lambda: next(clock), loads_tolerance=1e-3)
+    for it in range(101):
+        change = 10 ** (-1.0 - 0.04 * (it - 60)) if it >= 60 and it % 5 == 0 else None
+        change = watch.loads[-1][1] if change is None and watch.loads else change
+        watch(it, 0.02 * it, change)
+    loads_left = (2.0 - 0.04 * 40) / 0.04  # iterations from 100 to the 1e-3 change
+    assert watch.eta_s() == pytest.approx(loads_left * 0.1, rel=1e-9)
+    watch(101, 0.02 * 101, None)  # the monitor reset: back to the residual's rate
+    assert watch.eta_s() == pytest.approx((6.0 - 0.02 * 101) / 0.02 * 0.1, rel=1e-9)
+
+
 def test_no_drop_at_all_or_a_rate_too_slow_is_bounded_by_the_iteration_cap():
     done, cap, per_it = 50, 300, 0.5
     times = [per_it * i for i in range(done + 1)]

@@ -106,7 +106,7 @@ class CfdParticipant(Participant):
         else:
             steady = self.settings.steady
             watch = IterationProgress(self.run, "steady flow", steady.iterations, steady.residual_drop,
-                                      step=-1, t=t)
+                                      step=-1, t=t, loads_tolerance=steady.loads_tolerance)
             record = flow.converge_steady(progress=log.info, watch=watch)
             if use_cache:
                 store_steady(self.cache_key, flow.U, record)

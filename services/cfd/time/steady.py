@@ -117,8 +117,9 @@ class SteadySolver:
 
     def solve(self, U: np.ndarray, progress=None, watch=None, loads=None) -> SteadyResult:
         """Iterate U in place to the drop, settled loads or the cap. progress(line): a
-        residual line every report_every iterations (a log); watch(iteration, drop): every
-        iteration, for a caller that reports the solve as it goes (interface/progress.py);
+        residual line every report_every iterations (a log); watch(iteration, drop,
+        loads_change): every iteration, for a caller that reports the solve as it goes
+        (interface/progress.py; loads_change None until the loads stop measures one);
         neither changes the solve. loads: a LoadsMonitor (time/settled.py) or None."""
         s = self.settings
         result = SteadyResult(0, 0.0)
@@ -134,9 +135,10 @@ class SteadySolver:
             result.iterations, result.residual_drop = it, drop
             if progress is not None and (it % s.report_every == 0 or drop >= s.residual_drop):
                 progress(f"iter {it:5d}  cfl {cfl:9.2f}  res_rho {norm:.4e}  drop {drop:5.2f}")
+            stop = self._stop(result, drop, norm, loads)
             if watch is not None:
-                watch(it, drop)
-            if self._stop(result, drop, norm, loads):
+                watch(it, drop, result.loads_change)
+            if stop:
                 break
             if not self.first_order_phase:  # no limiter to freeze before second order
                 self._update_limiter_freeze(result, s, norm)
