@@ -95,7 +95,10 @@ def identify(table: AeroTable, run_dir: Path, every_s: float = 0.05, workers: in
              progress=print, steady=steady_moments) -> dict:
     """The fit (fit_rate_damping) of the run's coupled yaw moment less the steady one at the
     same poses (`steady(scenario, body, points, workers)`), with every sample."""
-    scenario = json.loads((run_dir / "scenario.json").read_text())
+    from jettison.verification.uncertainty import with_new_defaults
+
+    # A run resolved before a [cfd] key existed solves steadily as that key's default does.
+    scenario = with_new_defaults(json.loads((run_dir / "scenario.json").read_text()))
     body = next(b for b, mirror in tabulated_bodies(scenario).items() if mirror > 0)
     samples = motion_samples(run_dir, scenario, body, every_s)
     progress(f"aero-table damping: {len(samples)} steady solves "
