@@ -232,3 +232,25 @@ def test_a_failed_case_is_counted_and_listed(tmp_path, support_on_path):
     lines = report.data["sweep1_relative_position"].panels[0].series
     assert [s.label for s in lines] == ["0001: fail_at_step = 1000: point"]
     assert any("case 0000: failed" in n for n in report.notes)
+
+
+@pytest.mark.parametrize("config, expected", [
+    ("standard-aerotable.toml", ["aero table", "standard-draft.npz", "draft mesh", "damping -4208 N m s"]),
+    ("standard.toml", ["coupled CFD, coarse mesh"]),
+    ("no air", ["no air"]),
+])
+def test_the_page_says_where_the_loads_came_from(tmp_path, config, expected):
+    """From the first completed case's scenario.json: the table (with its mesh and the
+    damping the file holds), the coupled CFD's preset, or no air at all."""
+    from jettison.service import without_aero
+    from jettison.tools.report.study import StudyDir
+    from jettison.tools.report.study_page import loads_line
+
+    scenario = load_scenario(ROOT / "config" / ("standard.toml" if config == "no air" else config))
+    scenario = without_aero(scenario) if config == "no air" else scenario
+    (tmp_path / "cases" / "0001").mkdir(parents=True)
+    (tmp_path / "cases" / "0001" / "scenario.json").write_text(json.dumps(scenario))
+    study = StudyDir(tmp_path, {"kind": "montecarlo", "name": "t"},
+                     {"case": ["0000", "0001"], "status": ["failed", "completed"]}, {})
+    line = loads_line(study)
+    assert all(text in line for text in expected), line

@@ -87,6 +87,44 @@ def verdict_section(study: StudyDir) -> str:
     return f"<section id=\"verdict\"><h2>Verdict</h2>{''.join(parts)}</section>"
 
 
+def loads_line(study: StudyDir) -> str:
+    """Where the cases' aerodynamic loads came from, as the first completed case's scenario
+    says: the coupled CFD (its mesh preset), an aero table (its mesh, damping and origin),
+    or no air. A study's numbers mean nothing without it."""
+    case = next(iter(study.completed()), None)
+    path = study.path / "cases" / str(case) / "scenario.json" if case else None
+    if path is None or not path.is_file():
+        return "<p class=\"note\">Loads: not known (no completed case with its scenario.json).</p>"
+    scenario = json.loads(path.read_text())
+    air = [n for n, p in scenario["participants"].items()
+           if p.get("provides_aero") and p.get("enabled", True)]
+    if not air:
+        text = "no air (every participant that provides loads is off)"
+    elif any(scenario["participants"][n]["service"] == "cfd" for n in air):
+        text = f"coupled CFD, {scenario['cfd']['preset']} mesh"
+    else:
+        text = "; ".join(_table_text(scenario, n) for n in air)
+    return f"<p class=\"note\" id=\"loads\">Loads: {escape(text)}.</p>"
+
+
+def _table_text(scenario: dict, name: str) -> str:
+    from jettison.services.aero_table.provider import named_in
+    from jettison.services.aero_table.table import AeroTable
+
+    given = Path(scenario["participants"][name]["options"].get("table", ""))
+    table_file = given if given.is_absolute() else Path(
+        named_in(scenario, f"participants.{name}.options.table")).parent / given
+    if not table_file.is_file():
+        return f"aero table {table_file} (not found now)"
+    table = AeroTable.load(table_file)
+    made = table.provenance
+    damping = made.get("rate_damping", {})
+    source = (made.get("source") or {}).get("commit", "?")[:10]
+    return (f"aero table {table_file} ({made.get('mesh_preset', '?')} mesh, built {made.get('created', '?')} "
+            f"from commit {source}; yaw-rate damping {table.rate_damping[2, 2]:.0f} N m s"
+            + (f" from {damping['run']}" if damping.get("run") else "") + ")")
+
+
 def _own_inputs(study: StudyDir) -> dict[str, dict]:
     return {c["case"]: c["inputs"] for c in study.record.get("cases", [])}
 
@@ -158,7 +196,7 @@ def build_study_page(study: StudyDir, figures: list[tuple[Figure, bytes | None]]
     return "\n".join([
         "<!DOCTYPE html>", "<html lang=\"en\"><head><meta charset=\"utf-8\">",
         f"<title>{escape(title)}</title><style>{STYLE}{WIDE}</style></head><body>",
-        f"<h1>{escape(title)}</h1>", verdict_section(study),
+        f"<h1>{escape(title)}</h1>", verdict_section(study), loads_line(study),
         f"<p class=\"note\">Study {escape(str(study.path))}: {files}. Base scenario: "
         f"{escape(json.dumps(study.record.get('scenario')))}.</p>",
         _cases_heading(study), cases_table(study, histories),
