@@ -56,3 +56,13 @@ def test_a_mesh_study_scenario_varies_only_the_preset(name):
     study = load_scenario(CONFIG / "verification" / f"{name}.toml")
     standard = load_scenario(CONFIG / "standard.toml")
     assert differences(standard, study) == {("run", "name"), ("cfd", "preset")}
+
+
+@pytest.mark.parametrize("variant", ["alpha3", "mass650"])
+def test_a_table_check_scenario_is_its_variant_on_the_tables_mesh(variant):
+    """docs/verification.md's table check: the variant of config/ coupled on draft, the
+    mesh of the shipped table, and nothing else changed."""
+    study = load_scenario(CONFIG / "verification" / f"draft-{variant}.toml")
+    base = load_scenario(CONFIG / f"standard-{variant}.toml")
+    assert differences(base, study) == {("run", "name"), ("cfd", "preset")}
+    assert study["cfd"]["preset"] == "draft"
