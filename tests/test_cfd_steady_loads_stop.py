@@ -170,7 +170,7 @@ def test_the_progress_eta_of_a_solve_stopped_on_its_loads_aims_at_that_stop():
     iteration) is within 35 % of the iteration the solve really stops at (measured: 138-142
     for 110), which the residual's own ETA (towards 8 orders) misses by far more (169-175):
     so the check can fail."""
-    from jettison.interface.progress import IterationProgress
+    from jettison.interface.progress import IterationProgress, convergence_eta_s
 
     settings = SteadySettings(scheme="block", iterations=600, residual_drop=8.0)
     op, fs = _ramp_case()
@@ -185,18 +185,11 @@ def test_the_progress_eta_of_a_solve_stopped_on_its_loads_aims_at_that_stop():
         watch(it, drop, change)
         if len(watch.loads) >= 3:
             predicted[it] = it + watch.eta_s()
-            residual_only[it] = it + IterationProgress.eta_s(_without_loads(watch))
+            residual_only[it] = it + convergence_eta_s(watch.drops, watch.times_s, watch.target,
+                                                       watch.iterations_max)
 
     stopped = SteadySolver(op, settings).solve(U, watch=watched, loads=monitor)
     assert stopped.stopped_on == "loads" and predicted
     end = stopped.iterations
     assert max(abs(p - end) / end for p in predicted.values()) <= 0.35
     assert max(abs(p - end) / end for p in residual_only.values()) > 0.35
-
-
-def _without_loads(watch):
-    import copy
-
-    plain = copy.copy(watch)
-    plain.loads_tolerance = 0.0
-    return plain

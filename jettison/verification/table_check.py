@@ -21,15 +21,15 @@ from pathlib import Path
 
 from .uncertainty import figures_of
 
-AIR_STAGE = 1  # the CFD's stage in the scenarios it replaces (dynamics 0): see config/standard.toml
-
 
 def table_case(coupled_run: Path, table: Path, out_dir: Path) -> Path:
-    """A scenario file: the coupled run's, its CFD replaced by the aero table."""
+    """A scenario file: the coupled run's, its CFD replaced by the aero table in its stage."""
     origin = json.loads((coupled_run / "run.json").read_text())["scenario_path"]
+    participants = json.loads((coupled_run / "scenario.json").read_text())["participants"]
+    stage = next(p["stage"] for p in participants.values() if p.get("provides_aero"))
     case = out_dir / f"{coupled_run.name}-table.toml"
     case.write_text(f'extends = "{origin}"\n\n[participants.cfd]\nenabled = false\n\n'
-                    f'[participants.aero_table]\nservice = "aero_table"\nstage = {AIR_STAGE}\n'
+                    f'[participants.aero_table]\nservice = "aero_table"\nstage = {stage}\n'
                     f'provides_aero = true\noptions = {{ table = "{table.resolve()}" }}\n')
     return case
 

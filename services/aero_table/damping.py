@@ -23,6 +23,7 @@ import numpy as np
 
 from jettison.interface import frames, topics
 from jettison.interface.mcap_reader import read_messages
+from jettison.services.coordinator.schedule import step_seen
 
 from .build import solve_point, tabulated_bodies
 from .table import AeroTable, pose_coordinates
@@ -41,10 +42,12 @@ def motion_samples(run_dir: Path, scenario: dict, body: str, every_s: float) -> 
         (loads if rec.suffix == keys[2] else states)[(rec.suffix, rec.message["step"])] = rec.message
     if not loads or not states:
         raise ValueError(f"{run_dir}: no loads or no states of {body} recorded")
-    lag = _lag(scenario, next(iter(states.values()))["sender"], next(iter(loads.values()))["sender"])
+    stages = {name: p["stage"] for name, p in scenario["participants"].items()}
+    writer, reader = (stages[next(iter(m.values()))["sender"]] for m in (states, loads))
     samples, next_t = [], every_s
     for (_, step), load in sorted(loads.items(), key=lambda item: item[0][1]):
-        ref, state = states.get((keys[0], step - lag)), states.get((keys[1], step - lag))
+        seen = step_seen(writer, reader, step)  # the states these loads answered
+        ref, state = states.get((keys[0], seen)), states.get((keys[1], seen))
         if ref is None or state is None or state["t"] < next_t - 1e-9:
             continue
         next_t += every_s
@@ -56,13 +59,6 @@ def motion_samples(run_dir: Path, scenario: dict, body: str, every_s: float) -> 
                         "omega_rel_core": omega.tolist(),
                         "coupled_moment_core": (rotation.T @ load["moment_world"]).tolist()})
     return samples
-
-
-def _lag(scenario: dict, states_sender: str, loads_sender: str) -> int:
-    """0 when the loads of step n answer the states of step n (the states' sender runs in
-    an earlier stage: coordinator/schedule.py), else 1 (the states of step n - 1)."""
-    stages = {name: p["stage"] for name, p in scenario["participants"].items()}
-    return 0 if stages[states_sender] < stages[loads_sender] else 1
 
 
 def fit_rate_damping(rates: np.ndarray, moment_differences: np.ndarray) -> dict:

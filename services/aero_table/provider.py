@@ -25,16 +25,22 @@ from .table import AeroTable, pose_coordinates
 
 
 def table_path(run: RunContext) -> Path:
-    name = run.options.get("table")
-    if not name:
+    if not run.options.get("table"):
         raise ParticipantError("aero_table needs options.table = the table file")
-    path = Path(name)
-    if not path.is_absolute():
-        path = Path(named_in(run.scenario, f"participants.{run.name}.options.table")).parent / path
+    path = table_file(run.scenario, run.name, run.options["table"])
     if not path.is_file():
         raise ParticipantError(f"aero table {path} does not exist: build it with "
                                "`jettison aero-table build`")
     return path
+
+
+def table_file(scenario: dict, participant: str, given: str) -> Path:
+    """The table file `given` as participant `participant`'s options.table: a relative
+    path is taken from the scenario file that set it; whether it exists is not checked."""
+    path = Path(given)
+    if path.is_absolute():
+        return path
+    return Path(named_in(scenario, f"participants.{participant}.options.table")).parent / path
 
 
 def named_in(scenario: dict, key: str) -> str:

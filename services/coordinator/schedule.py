@@ -49,6 +49,12 @@ class Ledger:
         return dict(self.last_step)
 
 
+def step_seen(writer_stage: int, reader_stage: int, n: int) -> int:
+    """The step whose outputs of a writer in `writer_stage` a reader in `reader_stage`
+    sees at step n: n from an earlier stage, n - 1 from its own or a later one."""
+    return n if writer_stage < reader_stage else n - 1
+
+
 def stages_of(participants: dict[str, int]) -> list[tuple[int, list[str]]]:
     """[(stage, [names])] in stage order, from {name: stage}."""
     by_stage: dict[int, list[str]] = {}

@@ -43,7 +43,7 @@ def apply_kick(bodies: dict[str, Body], weighted) -> dict[str, tuple[np.ndarray,
                 continue  # DART does not move it; its reactions come from the other body
             # weight >= 0, so weight * ZERO is ZERO to the bit (+0.0): no new array.
             weighted_couple = ZERO if couple is ZERO and weight >= 0.0 else weight * couple
-            _add(body, applied, weight * force, point, weighted_couple)
+            _accumulate(body, applied, weight * force, point, weighted_couple)
     # One call pair per body, not per push: each dartpy call costs microseconds.
     for name, (force, moment) in applied.items():
         node = bodies[name].node
@@ -52,8 +52,9 @@ def apply_kick(bodies: dict[str, Body], weighted) -> dict[str, tuple[np.ndarray,
     return applied
 
 
-def _add(body: Body, applied: dict, force: np.ndarray, point_world: np.ndarray,
-         couple: np.ndarray) -> None:
+def _accumulate(body: Body, applied: dict, force: np.ndarray, point_world: np.ndarray,
+                couple: np.ndarray) -> None:
+    """Add a push to the body's resultant force and its moment about the CM."""
     f, m = applied.get(body.name) or (ZERO, ZERO)
     arm = point_world - body.position_world()
     applied[body.name] = (f + force, m + couple + cross(arm, force))

@@ -108,12 +108,10 @@ def loads_line(study: StudyDir) -> str:
 
 
 def _table_text(scenario: dict, name: str) -> str:
-    from jettison.services.aero_table.provider import named_in
+    from jettison.services.aero_table.provider import table_file as table_file_of
     from jettison.services.aero_table.table import AeroTable
 
-    given = Path(scenario["participants"][name]["options"].get("table", ""))
-    table_file = given if given.is_absolute() else Path(
-        named_in(scenario, f"participants.{name}.options.table")).parent / given
+    table_file = table_file_of(scenario, name, scenario["participants"][name]["options"].get("table", ""))
     if not table_file.is_file():
         return f"aero table {table_file} (not found now)"
     table = AeroTable.load(table_file)

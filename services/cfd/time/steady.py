@@ -119,7 +119,7 @@ class SteadySolver:
         """Iterate U in place to the drop, settled loads or the cap. progress(line): a
         residual line every report_every iterations (a log); watch(iteration, drop,
         loads_change): every iteration, for a caller that reports the solve as it goes
-        (interface/progress.py; loads_change None until the loads stop measures one);
+        (interface/progress.py; loads_change None while the loads stop has none measured);
         neither changes the solve. loads: a LoadsMonitor (time/settled.py) or None."""
         s = self.settings
         result = SteadyResult(0, 0.0)
@@ -137,7 +137,7 @@ class SteadySolver:
                 progress(f"iter {it:5d}  cfl {cfl:9.2f}  res_rho {norm:.4e}  drop {drop:5.2f}")
             stop = self._stop(result, drop, norm, loads)
             if watch is not None:
-                watch(it, drop, result.loads_change)
+                watch(it, drop, None if loads is None or np.isinf(loads.change) else loads.change)
             if stop:
                 break
             if not self.first_order_phase:  # no limiter to freeze before second order
