@@ -5,8 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
-from jettison.services.aero_table.damping import fit_rate_damping, identify, with_damping
+from jettison.services.aero_table.damping import fit_rate_damping, identify, interpolation_error, with_damping
 from jettison.services.aero_table.table import MIRROR_Y, AeroTable
 
 CONFIG = Path(__file__).parents[1] / "config"
@@ -95,12 +96,34 @@ def test_identification_recovers_the_damping_of_a_table_driven_run(tmp_path):
     run_in_process(case, tmp_path / "run")
 
     def undamped(scenario, body, points, workers):
-        return [shipped.loads(body, point)[1] for point in points]
+        return [shipped.loads(body, point)[:2] for point in points]
 
     # Every 0.02 s to 0.3 s: the air (stage 1) answers the poses the dynamics (stage 0) just reached.
     found = identify(damped, tmp_path / "run", every_s=0.02, progress=lambda _line: None, steady=undamped)
     assert found["samples"] == 15 and found["body"] == "booster_right"
     assert abs(found["n_r_n_m_s"] + 3000.0) < 1e-6 and found["rms_after_n_m"] < 1e-6
+    # The "steady" loads are the table's own, so it interpolates them exactly.
+    assert found["interpolation"]["samples"] == 15
+    assert max(found["interpolation"][k] for k in ("rms_fx_n", "rms_fy_n", "rms_mz_n_m")) < 1e-9
+
+
+def test_interpolation_error_is_the_rms_of_a_known_offset():
+    """Steady loads that differ from the table's by a known amount at every pose give that
+    amount as the rms, and the amount over the steady loads' rms as the share."""
+    shipped = AeroTable.load(CONFIG / "tables" / "standard-draft.npz")
+    points = [{"dx_m": 0.3 * i, "dy_m": 0.1 + 0.2 * i, "yaw_deg": -2.0 * i} for i in range(5)]
+    samples = []
+    for i, point in enumerate(points):
+        force, moment, _ = shipped.loads("booster_right", point)
+        sign = 1.0 if i % 2 else -1.0  # the offsets' rms is their size whatever the signs
+        samples.append({"point": point,
+                        "steady_force_core": (force + sign * np.array([10.0, 20.0, 0.0])).tolist(),
+                        "steady_moment_core": (moment + sign * np.array([0.0, 0.0, 30.0])).tolist()})
+    found = interpolation_error(shipped, "booster_right", samples)
+    steady_fy = np.array([s["steady_force_core"][1] for s in samples])
+    assert found["rms_fx_n"] == pytest.approx(10.0) and found["rms_fy_n"] == pytest.approx(20.0)
+    assert found["rms_mz_n_m"] == pytest.approx(30.0)
+    assert found["rms_fy_share"] == pytest.approx(20.0 / np.sqrt(np.mean(steady_fy**2)))
 
 
 def test_table_check_of_a_run_of_the_same_table_finds_no_difference(tmp_path):

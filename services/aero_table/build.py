@@ -33,10 +33,10 @@ SPEC_HELP = ("axis=start:stop:count or axis=v1;v2;..., comma-separated, over dx 
              "e.g. dx=0:1:3,dy=0;0.1;0.5,yaw=0:4:3")
 
 
-def parse_grid(spec: str) -> dict[str, np.ndarray]:
+def parse_grid(spec: str, partial: bool = False) -> dict[str, np.ndarray]:
     """'dx=0:1:3,dy=0;0.1;0.5,yaw=0:4:3' -> {dx_m: [0, 0.5, 1], dy_m: [0, 0.1, 0.5], ...}:
     evenly spaced (start:stop:count) or listed (increasing values; nodes where the loads
-    change fastest, near the core)."""
+    change fastest, near the core). `partial`: the axes not given are left out."""
     names = {"dx": "dx_m", "dy": "dy_m", "yaw": "yaw_deg"}
     grid = {}
     for part in filter(None, (p.strip() for p in spec.split(","))):
@@ -47,9 +47,9 @@ def parse_grid(spec: str) -> dict[str, np.ndarray]:
                              "with >= 2 increasing values")
         grid[names[name]] = values
     missing = [a for a in AXES if a not in grid]
-    if missing:
+    if missing and not partial:
         raise ValueError(f"--grid {spec!r}: missing axes {missing}")
-    return {a: grid[a] for a in AXES}
+    return {a: grid[a] for a in AXES if a in grid}
 
 
 def _axis_values(part: str, rng: str) -> np.ndarray:

@@ -75,22 +75,23 @@ def fit_rate_damping(rates: np.ndarray, moment_differences: np.ndarray) -> dict:
             "rms_after_n_m": float(np.sqrt(np.mean(residual**2)))}
 
 
-def steady_moments(scenario: dict, body: str, points: list[dict], workers: int = 2) -> list[list[float]]:
-    """The steady CFD moment (core axes, about the CM) of `body` at each pose, on the
-    scenario's mesh preset: one build.solve_point per pose, `workers` at once."""
+def steady_loads(scenario: dict, body: str, points: list[dict], workers: int = 2) -> list[tuple[list, list]]:
+    """The steady CFD (force, moment about the CM) of `body` at each pose, core axes, on
+    the scenario's mesh preset: one build.solve_point per pose, `workers` at once."""
     tasks = [(scenario, point, scenario["cfd"]["preset"]) for point in points]
     with multiprocessing.get_context("spawn").Pool(workers) as pool:
         solved = pool.map(solve_point, tasks)
     refused = [(p, out["refused"]) for p, out in zip(points, solved, strict=True) if "refused" in out]
     if refused:
         raise RuntimeError(f"steady solves refused: {refused}")
-    return [out["loads"][body][1] for out in solved]
+    return [out["loads"][body] for out in solved]
 
 
 def identify(table: AeroTable, run_dir: Path, every_s: float = 0.05, workers: int = 2,
-             progress=print, steady=steady_moments) -> dict:
+             progress=print, steady=steady_loads) -> dict:
     """The fit (fit_rate_damping) of the run's coupled yaw moment less the steady one at the
-    same poses (`steady(scenario, body, points, workers)`), with every sample."""
+    same poses (`steady(scenario, body, points, workers)`), with every sample, and how well
+    the table interpolates those steady loads (interpolation_error)."""
     from jettison.verification.uncertainty import with_new_defaults
 
     # A run resolved before a [cfd] key existed solves steadily as that key's default does.
@@ -99,14 +100,37 @@ def identify(table: AeroTable, run_dir: Path, every_s: float = 0.05, workers: in
     samples = motion_samples(run_dir, scenario, body, every_s)
     progress(f"aero-table damping: {len(samples)} steady solves "
              f"({scenario['cfd']['preset']}) along {run_dir}")
-    moments = steady(scenario, body, [s["point"] for s in samples], workers)
-    for sample, moment in zip(samples, moments, strict=True):
-        sample["steady_moment_core"] = list(moment)
+    solved = steady(scenario, body, [s["point"] for s in samples], workers)
+    for sample, (force, moment) in zip(samples, solved, strict=True):
+        sample["steady_force_core"], sample["steady_moment_core"] = list(force), list(moment)
     rates = np.array([s["omega_rel_core"][2] for s in samples])
     differences = np.array([s["coupled_moment_core"][2] - s["steady_moment_core"][2] for s in samples])
     return fit_rate_damping(rates, differences) | {
         "run": str(run_dir), "body": body, "mesh_preset": scenario["cfd"]["preset"], "every_s": every_s,
-        "table_scenario": table.provenance.get("scenario"), "samples_detail": samples}
+        "table_scenario": table.provenance.get("scenario"),
+        "interpolation": interpolation_error(table, body, samples), "samples_detail": samples}
+
+
+def interpolation_error(table: AeroTable, body: str, samples: list[dict]) -> dict:
+    """The table's interpolated steady loads (no damping) against the steady solutions at
+    the samples' poses: rms of the difference in F_x, F_y (N) and M_z (N m), and each as a
+    share of the steady load's rms. What it measures is the grid's spacing and each pose's
+    own mesh noise together (the nodes and the samples are all solved on their own mesh)."""
+    errors, values = [], []
+    for sample in samples:
+        force, moment, _outside = table.loads(body, sample["point"])
+        table_loads = np.array([force[0], force[1], moment[2]])
+        steady = np.array([sample["steady_force_core"][0], sample["steady_force_core"][1],
+                           sample["steady_moment_core"][2]])
+        errors.append(table_loads - steady)
+        values.append(steady)
+    rms_error = np.sqrt(np.mean(np.square(errors), axis=0))
+    rms_value = np.sqrt(np.mean(np.square(values), axis=0))
+    out = {"samples": len(samples)}
+    for i, (load, unit) in enumerate((("fx", "n"), ("fy", "n"), ("mz", "n_m"))):
+        out[f"rms_{load}_{unit}"] = float(rms_error[i])
+        out[f"rms_{load}_share"] = float(rms_error[i] / rms_value[i])
+    return out
 
 
 def with_damping(table: AeroTable, identified: dict) -> AeroTable:
