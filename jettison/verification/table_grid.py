@@ -73,9 +73,10 @@ def main() -> None:
     args = parser.parse_args()
     result = compare_grids(AeroTable.load(args.table), args.grid)
     print(f"{result['body']}: steady loads at {result['samples']} poses of the damping's coupled run")
-    print(f"{'grid':<60} {'feasible':>8} {'Fx rms N':>9} {'Fy rms N':>9} {'Mz rms N m':>11}")
+    width = max(len(spec) for spec in result["grids"])
+    print(f"{'grid':<{width}} {'feasible':>8} {'Fx rms N':>9} {'Fy rms N':>9} {'Mz rms N m':>11}")
     for spec, row in result["grids"].items():
-        print(f"{spec:<60} {row['feasible']:>8} {row['rms_fx_n']:>9.0f} {row['rms_fy_n']:>9.0f} "
+        print(f"{spec:<{width}} {row['feasible']:>8} {row['rms_fx_n']:>9.0f} {row['rms_fy_n']:>9.0f} "
               f"{row['rms_mz_n_m']:>11.0f}")
     print(json.dumps(result))
 
