@@ -69,7 +69,8 @@ def compare_grids(table: AeroTable, grids: list[str]) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("table", type=Path)
-    parser.add_argument("--grid", action="append", default=[], help="a sub-grid, e.g. dx=0;3,yaw=-30;0 (repeatable)")
+    parser.add_argument("--grid", action="append", default=[],
+                        help="a sub-grid, e.g. dx=0;3,yaw=-30;0 (repeatable)")
     args = parser.parse_args()
     result = compare_grids(AeroTable.load(args.table), args.grid)
     print(f"{result['body']}: steady loads at {result['samples']} poses of the damping's coupled run")
