@@ -243,3 +243,45 @@ def test_table_path_is_relative_to_the_file_that_names_it(tmp_path):
     run = RunContext(run_id="t", name="aero_table", scenario=scenario, t_start=0.0, t_end=0.01,
                      dt=1e-3, stage=1, options=scenario["participants"]["aero_table"]["options"])
     assert table_path(run) == config / "tables" / "standard-draft.npz"
+
+
+def test_the_journal_keeps_what_was_solved_and_only_for_its_own_build(tmp_path):
+    """Points written before a kill are read back (a last line cut short is dropped);
+    a journal of another build (another key) is not used but started over."""
+    from jettison.services.aero_table.build import PointJournal
+
+    path = tmp_path / "t.points.jsonl"
+    first = PointJournal(path, "key-a")
+    assert first.start() == {}
+    first.add((0, 1, 2), {"loads": {"b": [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]}})
+    first.add((1, 1, 2), {"refused": "solver: ZeroDivisionError"})
+    with open(path, "a") as f:
+        f.write('{"idx": [2, 0, 0], "out": {"lo')  # the kill came here
+    again = PointJournal(path, "key-a").start()
+    assert again == {(0, 1, 2): {"loads": {"b": [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]}},
+                     (1, 1, 2): {"refused": "solver: ZeroDivisionError"}}
+    assert PointJournal(path, "key-b").start() == {}
+    assert PointJournal(path, "key-a").start() == {}  # key-b's start wrote a new journal
+
+
+def test_a_pose_whose_solve_fails_is_refused_with_the_error_not_raised(monkeypatch):
+    """One failed steady solve (a pose whose flow diverges) must not end an hour's build:
+    solve_point reports it as refused, naming the error and its cause."""
+    import jettison.services.cfd.mesh.generate as generate
+    import jettison.services.cfd.steady_case as steady_case
+    from jettison.services.aero_table.build import solve_point
+
+    def diverges(*_args, **_kwargs):
+        try:
+            raise ZeroDivisionError("division by zero")
+        except ZeroDivisionError as err:
+            raise SystemError("face_fluxes returned a result with an exception set") from err
+
+    monkeypatch.setattr(generate, "generate_mesh", lambda *_args: object())
+    monkeypatch.setattr(steady_case, "solve_steady_on_mesh", diverges)
+    scenario = {"bodies": {"core": {"cm_world": [0.0, 0.0, 0.0], "fixed": True},
+                           "b": {"cm_world": [1.0, 1.0, 0.0], "fixed": False}},
+                "run": {"reference_body": "core"}}
+    out = solve_point((scenario, {"dx_m": 0.0, "dy_m": 0.0, "yaw_deg": 0.0}, "draft"))
+    assert out == {"refused": "solver: SystemError: face_fluxes returned a result with an exception set "
+                              "(ZeroDivisionError: division by zero)"}

@@ -82,9 +82,14 @@ def mini(tmp_path_factory) -> dict:
 
 
 @pytest.fixture(scope="module")
-def mini_table(mini, tmp_path_factory) -> AeroTable:
+def mini_journal(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("journal") / "mini.points.jsonl"
+
+
+@pytest.fixture(scope="module")
+def mini_table(mini, mini_journal, tmp_path_factory) -> AeroTable:
     """The real builder (worker process, file round trip) on the 2 x 2 x 2 grid."""
-    table = build_table(mini, GRID, PRESET, workers=1, progress=lambda _line: None)
+    table = build_table(mini, GRID, PRESET, workers=1, progress=lambda _line: None, journal=mini_journal)
     path = tmp_path_factory.mktemp("table") / "mini.npz"
     table.save(path)
     return AeroTable.load(path)
@@ -221,3 +226,14 @@ def test_table_run_moves_the_boosters_the_way_its_loads_push(table_and_no_air_ru
         assert abs(dv_aero) > 0.1  # m/s: a real push, not noise
         assert np.sign(dvy) == np.sign(dv_aero) and dvy == pytest.approx(dv_aero, rel=0.1)
         assert np.sign(dr) == np.sign(dr_aero) and dr == pytest.approx(dr_aero, rel=0.1)
+
+
+@pytest.mark.slow
+def test_a_build_run_again_takes_every_point_from_its_journal(mini, mini_table, mini_journal):
+    """The same build again (as after a kill) solves nothing: every feasible point comes
+    from the journal the first build wrote, and the table is the same to the bit."""
+    again = build_table(mini, GRID, PRESET, workers=1, progress=lambda _line: None, journal=mini_journal)
+    assert again.provenance["points_from_journal"] == int(mini_table.feasible.sum()) > 0
+    for name in BOOSTERS:
+        np.testing.assert_array_equal(again.force[name], mini_table.force[name])
+        np.testing.assert_array_equal(again.moment[name], mini_table.moment[name])

@@ -5,10 +5,17 @@ core. Poses where a booster comes closer to another body than
 feasibility.MIN_CLEARANCE_M are marked infeasible before any meshing; every other
 point is meshed (gmsh, the chosen preset), its steady flow converged with the
 scenario's [cfd] settings, and each booster's force and moment about its CM
-recorded. A point the mesher or the solver refuses is marked infeasible too, with
-the reason in the provenance. Infeasible nodes are filled by
-feasibility.fill_infeasible (the nearest feasible node outward in dy). Points are
-solved in parallel processes; the table file records its provenance.
+recorded. A point the mesher or the solver refuses (a pose outside the far field, a
+solve that fails or gives loads that are not finite) is marked infeasible too, with
+the reason in the provenance and on the progress line; the others go on. Infeasible
+nodes are filled by feasibility.fill_infeasible (the nearest feasible node outward in
+dy). Points are solved in parallel processes; the table file records its provenance.
+
+A build takes an hour on the default mesh, so each point's result is appended to a
+journal beside the output (OUT.points.jsonl) as it comes: the same command run again
+after a crash or a kill solves only the points the journal lacks (the journal's first
+line names the scenario, grid, preset and clearance it belongs to; another one is not
+used), and the journal is removed once the table is written.
 """
 
 from __future__ import annotations
@@ -93,7 +100,12 @@ def solve_point(task: tuple[dict, dict, str]) -> dict:
         raw = generate_mesh(scenario, preset, poses)
     except MeshInputError as error:
         return {"refused": f"mesh: {error}"}
-    result = solve_steady_on_mesh(scenario, raw, progress=lambda _line: None)
+    try:
+        result = solve_steady_on_mesh(scenario, raw, progress=lambda _line: None)
+    except Exception as error:  # one pose's failure is recorded, the other poses go on
+        cause = error.__cause__ or error.__context__
+        reason = f"{type(error).__name__}: {error}" + (f" ({type(cause).__name__}: {cause})" if cause else "")
+        return {"refused": f"solver: {reason}"}
     loads = point_loads(scenario, poses, result["loads"])
     if not np.all(np.isfinite([v for f, m in loads.values() for v in f + m])):
         return {"refused": "solver: loads not finite"}
@@ -130,7 +142,8 @@ def grid_point(grid: dict[str, np.ndarray], idx: tuple) -> dict[str, float]:
 
 
 def build_table(scenario: dict, grid: dict[str, np.ndarray], preset: str, workers: int = 2,
-                progress=print, min_clearance_m: float = MIN_CLEARANCE_M) -> AeroTable:
+                progress=print, min_clearance_m: float = MIN_CLEARANCE_M,
+                journal: Path | None = None) -> AeroTable:
     shape = tuple(len(v) for v in grid.values())
     clearance, feasible = feasibility_mask(scenario, grid, min_clearance_m)
     nodes = [tuple(int(i) for i in idx) for idx in np.argwhere(feasible)]
@@ -139,30 +152,91 @@ def build_table(scenario: dict, grid: dict[str, np.ndarray], preset: str, worker
     bodies = tabulated_bodies(scenario)
     loads = {b: np.zeros((*shape, 6)) for b in bodies}
     solves, refused = [], []
+    book = PointJournal(journal, journal_key(scenario, grid, preset, min_clearance_m))
+    known = book.start()
+    if known:
+        progress(f"aero-table: {len(known)} points from the journal {journal}")
     started = time.monotonic()
-    tasks = [(scenario, grid_point(grid, idx), preset) for idx in nodes]
+    todo = [idx for idx in nodes if idx not in known]
+    tasks = [(idx, (scenario, grid_point(grid, idx), preset)) for idx in todo]
+    results = dict(known)
     with multiprocessing.get_context("spawn").Pool(workers) as pool:
-        for done, (idx, out) in enumerate(zip(nodes, pool.imap(solve_point, tasks), strict=True), 1):
-            point = grid_point(grid, idx)
+        for done, (idx, out) in enumerate(pool.imap_unordered(_solve_indexed, tasks), 1):
+            results[idx] = out
+            book.add(idx, out)
             if "refused" in out:
-                feasible[idx] = False
-                refused.append({"point": point, "reason": out["refused"]})
-                progress(f"aero-table: point {point} refused: {out['refused']}")
-            else:
-                for b, (f, m) in out["loads"].items():
-                    loads[b][idx] = np.concatenate([f, m])
-                solves.append({"point": point, **out["solve"]})
+                progress(f"aero-table: point {grid_point(grid, idx)} refused: {out['refused']}")
             elapsed = time.monotonic() - started
-            progress(f"aero-table: {done}/{len(nodes)} points, {elapsed:.0f} s, "
-                     f"about {elapsed * (len(nodes) - done) / done:.0f} s left")
+            progress(f"aero-table: {len(known) + done}/{len(nodes)} points, {elapsed:.0f} s, "
+                     f"about {elapsed * (len(todo) - done) / done:.0f} s left")
+    for idx in nodes:
+        out, point = results[idx], grid_point(grid, idx)
+        if "refused" in out:
+            feasible[idx] = False
+            refused.append({"point": point, "reason": out["refused"]})
+            continue
+        for b, (f, m) in out["loads"].items():
+            loads[b][idx] = np.concatenate([f, m])
+        solves.append({"point": point, **out["solve"]})
     loads = {b: fill_infeasible(v, feasible, AXES.index("dy_m")) for b, v in loads.items()}
     info = provenance(scenario, grid, preset) | {
         "feasibility": {"min_clearance_m": min_clearance_m, "fill": FILL_RULE,
                         "feasible_points": int(feasible.sum()), "points": int(feasible.size),
                         "clearance_m": np.round(clearance, 5).tolist(), "refused": refused},
-        "solves": solves, "build_s": round(time.monotonic() - started, 1)}
+        "solves": solves, "build_s": round(time.monotonic() - started, 1),
+        "points_from_journal": len(known)}
     return AeroTable(grid, {b: v[..., :3] for b, v in loads.items()},
                      {b: v[..., 3:] for b, v in loads.items()}, bodies, info, feasible)
+
+
+def _solve_indexed(task: tuple[tuple, tuple]) -> tuple[tuple, dict]:
+    idx, point_task = task
+    return idx, solve_point(point_task)
+
+
+def journal_key(scenario: dict, grid: dict, preset: str, min_clearance_m: float) -> str:
+    """What a journal's points depend on: the resolved scenario, the grid, preset, clearance."""
+    body = json.dumps({"scenario": {k: v for k, v in scenario.items() if k != "meta"},
+                       "grid": {k: np.asarray(v).tolist() for k, v in grid.items()},
+                       "preset": preset, "min_clearance_m": min_clearance_m}, sort_keys=True)
+    return hashlib.sha256(body.encode()).hexdigest()
+
+
+class PointJournal:
+    """Each solved point's result, one JSON line each, after a first line with the key."""
+
+    def __init__(self, path: Path | None, key: str):
+        self.path, self.key = path, key
+
+    def start(self) -> dict[tuple, dict]:
+        """The points a journal of the same key holds; else a new journal (none: {})."""
+        if self.path is None:
+            return {}
+        known = self._read()
+        if not known:
+            self.path.write_text(json.dumps({"key": self.key}) + "\n")
+        return known
+
+    def _read(self) -> dict[tuple, dict]:
+        if not self.path.exists():
+            return {}
+        entries = [_json_or_none(line) for line in self.path.read_text().splitlines()]
+        if not entries or not entries[0] or entries[0].get("key") != self.key:
+            return {}  # another build's, or none: started over
+        # Only the last line can be cut short (by a kill): the points before it stand.
+        return {tuple(e["idx"]): e["out"] for e in entries[1:] if e is not None}
+
+    def add(self, idx: tuple, out: dict) -> None:
+        if self.path is not None:
+            with open(self.path, "a") as f:
+                f.write(json.dumps({"idx": list(idx), "out": out}) + "\n")
+
+
+def _json_or_none(line: str) -> dict | None:
+    try:
+        return json.loads(line)
+    except json.JSONDecodeError:
+        return None
 
 
 def provenance(scenario: dict, grid: dict, preset: str) -> dict:
@@ -209,9 +283,11 @@ def _cmd_build(args) -> int:
     scenario = load_scenario(args.scenario)
     grid = parse_grid(args.grid)
     preset = args.preset or scenario["cfd"]["preset"]
+    journal = Path(args.out).with_suffix(".points.jsonl")
     table = build_table(scenario, grid, preset, args.workers,
-                        progress=lambda line: print(line, flush=True))
+                        progress=lambda line: print(line, flush=True), journal=journal)
     table.save(Path(args.out))
+    journal.unlink(missing_ok=True)
     feasibility = table.provenance["feasibility"]
     print(json.dumps({"out": args.out, "points": feasibility["points"],
                       "feasible_points": feasibility["feasible_points"],
