@@ -231,7 +231,7 @@ def still_state(body, position_world) -> dict:
 
 def test_table_path_is_relative_to_the_file_that_names_it(tmp_path):
     """A file elsewhere that extends standard-aerotable.toml (a study's case) still finds
-    config/tables/standard-draft.npz, which the base names relative to itself."""
+    config/tables/standard-coarse.npz, which the base names relative to itself."""
     from jettison.interface.participant import RunContext
     from jettison.scenario import load_scenario
     from jettison.services.aero_table.provider import table_path
@@ -242,7 +242,7 @@ def test_table_path_is_relative_to_the_file_that_names_it(tmp_path):
     scenario = load_scenario(case)
     run = RunContext(run_id="t", name="aero_table", scenario=scenario, t_start=0.0, t_end=0.01,
                      dt=1e-3, stage=1, options=scenario["participants"]["aero_table"]["options"])
-    assert table_path(run) == config / "tables" / "standard-draft.npz"
+    assert table_path(run) == config / "tables" / "standard-coarse.npz"
 
 
 def test_the_journal_keeps_what_was_solved_and_only_for_its_own_build(tmp_path):
@@ -264,24 +264,60 @@ def test_the_journal_keeps_what_was_solved_and_only_for_its_own_build(tmp_path):
     assert PointJournal(path, "key-a").start() == {}  # key-b's start wrote a new journal
 
 
-def test_a_pose_whose_solve_fails_is_refused_with_the_error_not_raised(monkeypatch):
+def _diverging_solve(scenario, _raw, progress=None):
+    try:
+        raise ZeroDivisionError("division by zero")
+    except ZeroDivisionError as err:
+        scheme = scenario["cfd"]["scheme"]
+        raise SystemError(f"face_fluxes ({scheme}) returned a result with an exception set") from err
+
+
+FAKE_POSE = {"dx_m": 0.0, "dy_m": 0.0, "yaw_deg": 0.0}
+
+
+def fake_point_scenario(scheme: str) -> dict:
+    return {"bodies": {"core": {"cm_world": [0.0, 0.0, 0.0], "fixed": True},
+                       "b": {"cm_world": [1.0, 1.0, 0.0], "fixed": False}},
+            "run": {"reference_body": "core"}, "cfd": {"scheme": scheme}}
+
+
+def test_a_pose_whose_solve_fails_twice_is_refused_with_both_errors_not_raised(monkeypatch):
     """One failed steady solve (a pose whose flow diverges) must not end an hour's build:
-    solve_point reports it as refused, naming the error and its cause."""
+    solve_point tries the fallback scheme, then reports the pose as refused, naming each
+    attempt's error and its cause."""
     import jettison.services.cfd.mesh.generate as generate
     import jettison.services.cfd.steady_case as steady_case
     from jettison.services.aero_table.build import solve_point
 
-    def diverges(*_args, **_kwargs):
-        try:
-            raise ZeroDivisionError("division by zero")
-        except ZeroDivisionError as err:
-            raise SystemError("face_fluxes returned a result with an exception set") from err
+    monkeypatch.setattr(generate, "generate_mesh", lambda *_args: object())
+    monkeypatch.setattr(steady_case, "solve_steady_on_mesh", _diverging_solve)
+    out = solve_point((fake_point_scenario("block"), FAKE_POSE, "draft"))
+    assert out == {"refused": "solver: SystemError: face_fluxes (block) returned a result with an exception "
+                              "set (ZeroDivisionError: division by zero); with {'scheme': 'lusgs'}: "
+                              "solver: SystemError: face_fluxes (lusgs) returned a result with an exception "
+                              "set (ZeroDivisionError: division by zero)"}
+
+
+def test_a_pose_the_fallback_scheme_solves_says_so(monkeypatch):
+    """The block scheme fails, LU-SGS converges: the loads are LU-SGS's and the solve
+    record names the fallback and why it was needed. A pose that ends on the iteration
+    cap counts as failed too."""
+    import jettison.services.cfd.mesh.generate as generate
+    import jettison.services.cfd.steady_case as steady_case
+    from jettison.services.aero_table.build import solve_point
+
+    def converges_with_lusgs_only(scenario, raw, progress=None):
+        stop = "loads" if scenario["cfd"]["scheme"] == "lusgs" else "cap"
+        return {"cells": 10, "iterations": 445 if stop == "loads" else 2000, "residual_drop": 3.3,
+                "stopped_on": stop, "wall_s": 1.0,
+                "loads": {"b": {"force": [1.0, 2.0, 3.0], "moment": [0.0, 0.0, 4.0]}}}
 
     monkeypatch.setattr(generate, "generate_mesh", lambda *_args: object())
-    monkeypatch.setattr(steady_case, "solve_steady_on_mesh", diverges)
-    scenario = {"bodies": {"core": {"cm_world": [0.0, 0.0, 0.0], "fixed": True},
-                           "b": {"cm_world": [1.0, 1.0, 0.0], "fixed": False}},
-                "run": {"reference_body": "core"}}
-    out = solve_point((scenario, {"dx_m": 0.0, "dy_m": 0.0, "yaw_deg": 0.0}, "draft"))
-    assert out == {"refused": "solver: SystemError: face_fluxes returned a result with an exception set "
-                              "(ZeroDivisionError: division by zero)"}
+    monkeypatch.setattr(steady_case, "solve_steady_on_mesh", converges_with_lusgs_only)
+    out = solve_point((fake_point_scenario("block"), FAKE_POSE, "draft"))
+    assert out["loads"]["b"] == ([1.0, 2.0, 3.0], [0.0, 0.0, 4.0])
+    assert out["solve"]["iterations"] == 445 and out["solve"]["fallback"] == {
+        "cfd": {"scheme": "lusgs"},
+        "first_attempt": "solver: stopped on cap after 2000 iterations, residual down 3.3 orders"}
+    # A scenario already on the fallback scheme is not solved twice.
+    assert solve_point((fake_point_scenario("lusgs"), FAKE_POSE, "draft"))["solve"].get("fallback") is None

@@ -86,13 +86,22 @@ def poses_at(scenario: dict, point: dict[str, float]) -> dict[str, tuple[np.ndar
     return poses
 
 
+#: The scheme a pose is solved again with when the scenario's fails on it: on the coarse
+#: mesh the block scheme (CFL 100) stalled at 1.5 orders and then diverged at a pose with
+#: a 4 cm gap between a booster's tail and the core (dx 1.5 m, dy 0.6 m, yaw -7 deg),
+#: where LU-SGS at its CFL of 20 reached the loads stop in 445 iterations. A steady
+#: solution does not depend on the pseudo-time path to it, so the retry changes no answer
+#: beyond the loads stop's tolerance; the solve record names it.
+FALLBACK_CFD = {"scheme": "lusgs"}
+
+
 def solve_point(task: tuple[dict, dict, str]) -> dict:
     """Steady loads of every tabulated body at one grid point (runs in a worker):
-    {"loads": {body: (force, moment)}, "solve": {cells, iterations, residual_drop, wall_s}},
-    or {"refused": reason} when the mesher refuses the pose or the loads are not finite."""
+    {"loads": {body: (force, moment)}, "solve": {cells, iterations, residual_drop,
+    stopped_on, wall_s[, fallback]}}, or {"refused": reason} when the mesher refuses the
+    pose or the solve fails with the scenario's settings and with FALLBACK_CFD's."""
     from jettison.services.cfd.mesh.errors import MeshInputError
     from jettison.services.cfd.mesh.generate import generate_mesh
-    from jettison.services.cfd.steady_case import solve_steady_on_mesh
 
     scenario, point, preset = task
     poses = poses_at(scenario, point)
@@ -100,17 +109,36 @@ def solve_point(task: tuple[dict, dict, str]) -> dict:
         raw = generate_mesh(scenario, preset, poses)
     except MeshInputError as error:
         return {"refused": f"mesh: {error}"}
+    out = _solved(scenario, raw, poses)
+    fallback = {k: v for k, v in FALLBACK_CFD.items() if scenario["cfd"].get(k) != v}
+    if "refused" in out and fallback:
+        first = out["refused"]
+        out = _solved({**scenario, "cfd": {**scenario["cfd"], **fallback}}, raw, poses)
+        if "refused" in out:
+            return {"refused": f"{first}; with {fallback}: {out['refused']}"}
+        out["solve"]["fallback"] = {"cfd": fallback, "first_attempt": first}
+    return out
+
+
+def _solved(scenario: dict, raw, poses: dict) -> dict:
+    """{"loads", "solve"} of one steady solve, or {"refused": "solver: why"} when it raises,
+    diverges, ends on the iteration cap or gives loads that are not finite."""
+    from jettison.services.cfd.steady_case import solve_steady_on_mesh
+
     try:
         result = solve_steady_on_mesh(scenario, raw, progress=lambda _line: None)
     except Exception as error:  # one pose's failure is recorded, the other poses go on
         cause = error.__cause__ or error.__context__
         reason = f"{type(error).__name__}: {error}" + (f" ({type(cause).__name__}: {cause})" if cause else "")
         return {"refused": f"solver: {reason}"}
+    if result["stopped_on"] not in ("loads", "residual"):
+        return {"refused": f"solver: stopped on {result['stopped_on']} after {result['iterations']} "
+                           f"iterations, residual down {result['residual_drop']} orders"}
     loads = point_loads(scenario, poses, result["loads"])
     if not np.all(np.isfinite([v for f, m in loads.values() for v in f + m])):
         return {"refused": "solver: loads not finite"}
     return {"loads": loads, "solve": {k: result[k] for k in
-                                      ("cells", "iterations", "residual_drop", "wall_s")}}
+                                      ("cells", "iterations", "residual_drop", "stopped_on", "wall_s")}}
 
 
 def point_loads(scenario: dict, poses: dict, solved: dict) -> dict[str, tuple[list, list]]:
@@ -157,6 +185,9 @@ def build_table(scenario: dict, grid: dict[str, np.ndarray], preset: str, worker
     if known:
         progress(f"aero-table: {len(known)} points from the journal {journal}")
     started = time.monotonic()
+    # A pose the solver refused is tried again (the code may have changed since); one the
+    # mesher refused is not (its far field and the pose decide that alone).
+    known = {idx: out for idx, out in known.items() if not out.get("refused", "").startswith("solver:")}
     todo = [idx for idx in nodes if idx not in known]
     tasks = [(idx, (scenario, grid_point(grid, idx), preset)) for idx in todo]
     results = dict(known)
