@@ -85,3 +85,26 @@ def test_wall_pressure_stays_positive_in_a_strong_expansion():
     a = np.sqrt(GAMMA * p / rho)
     assert wall_pressure(rho, -0.9 * a, 0.0, 0.0, p, 1.0, 0.0, 0.0, 0.0, GAMMA) > 0.0
     assert wall_pressure(rho, -5.1 * a, 0.0, 0.0, p, 1.0, 0.0, 0.0, 0.0, GAMMA) == 0.0
+
+
+def test_a_pickled_stencil_is_rebuilt_bit_for_bit_without_its_arrays(mesh):
+    """A checkpoint pickles the CFD's operator: the stencil travels as its mesh alone (the
+    vertex stencil's connectivity and weights were half a coupled checkpoint) and the
+    rebuilt one holds the same arrays and gives the same gradients, on a moved mesh too."""
+    import dataclasses
+    import pickle
+
+    moved = dataclasses.replace(mesh, cell_centroid=mesh.cell_centroid * 1.01)
+    stencil = GradientStencil(mesh, "vertex")
+    stencil.update_geometry(moved)
+    again = pickle.loads(pickle.dumps(stencil))
+    for name in ("offsets", "cells", "ghost_points", "inverse"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(stencil, name))
+    stored = len(pickle.dumps(stencil)) - len(pickle.dumps(moved))
+    assert stored < 1000 < stencil.inverse.nbytes + stencil.cells.nbytes
+    rng = np.random.default_rng(3)
+    W, ghost = rng.normal(size=(mesh.n_cells, 5)), rng.normal(size=(mesh.n_faces - mesh.n_interior, 5))
+    grads = [np.zeros((mesh.n_cells, 5, 3)) for _ in range(2)]
+    stencil.gradients(W, ghost, grads[0])
+    again.gradients(W, ghost, grads[1])
+    np.testing.assert_array_equal(grads[0], grads[1])

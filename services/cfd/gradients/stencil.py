@@ -164,6 +164,15 @@ class GradientStencil:
         self._no_bounds = np.zeros((0, 5))
         self.update_geometry(mesh)
 
+    def __getstate__(self) -> dict:
+        # A pickle (a run's checkpoint) carries the mesh; the stencil and its weights are
+        # functions of it, half of a coupled CFD checkpoint, so they are rebuilt on loading
+        # (the same code on the same mesh: the same bits).
+        return {"name": self.name, "mesh": self.mesh}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(state["mesh"], state["name"])
+
     def update_geometry(self, mesh: FVMesh) -> None:
         """Recompute the geometry (after the nodes moved; same cells and connectivity)."""
         self.mesh = mesh
