@@ -278,7 +278,7 @@ FAKE_POSE = {"dx_m": 0.0, "dy_m": 0.0, "yaw_deg": 0.0}
 def fake_point_scenario(scheme: str) -> dict:
     return {"bodies": {"core": {"cm_world": [0.0, 0.0, 0.0], "fixed": True},
                        "b": {"cm_world": [1.0, 1.0, 0.0], "fixed": False}},
-            "run": {"reference_body": "core"}, "cfd": {"scheme": scheme}}
+            "run": {"reference_body": "core"}, "cfd": {"scheme": scheme, "iterations": 2000}}
 
 
 def test_a_pose_whose_solve_fails_twice_is_refused_with_both_errors_not_raised(monkeypatch):
@@ -301,12 +301,15 @@ def test_a_pose_whose_solve_fails_twice_is_refused_with_both_errors_not_raised(m
 def test_a_pose_the_fallback_scheme_solves_says_so(monkeypatch):
     """The block scheme fails, LU-SGS converges: the loads are LU-SGS's and the solve
     record names the fallback and why it was needed. A pose that ends on the iteration
-    cap counts as failed too."""
+    cap (at most 500 for the first attempt) counts as failed too."""
     import jettison.services.cfd.mesh.generate as generate
     import jettison.services.cfd.steady_case as steady_case
     from jettison.services.aero_table.build import solve_point
 
+    caps = []
+
     def converges_with_lusgs_only(scenario, raw, progress=None):
+        caps.append((scenario["cfd"]["scheme"], scenario["cfd"]["iterations"]))
         stop = "loads" if scenario["cfd"]["scheme"] == "lusgs" else "cap"
         return {"cells": 10, "iterations": 445 if stop == "loads" else 2000, "residual_drop": 3.3,
                 "stopped_on": stop, "wall_s": 1.0,
@@ -319,5 +322,7 @@ def test_a_pose_the_fallback_scheme_solves_says_so(monkeypatch):
     assert out["solve"]["iterations"] == 445 and out["solve"]["fallback"] == {
         "cfd": {"scheme": "lusgs"},
         "first_attempt": "solver: stopped on cap after 2000 iterations, residual down 3.3 orders"}
+    # A stall is told within FIRST_ATTEMPT_ITERATIONS; the fallback has the scenario's cap.
+    assert caps == [("block", 500), ("lusgs", 2000)]
     # A scenario already on the fallback scheme is not solved twice.
     assert solve_point((fake_point_scenario("lusgs"), FAKE_POSE, "draft"))["solve"].get("fallback") is None

@@ -93,6 +93,11 @@ def poses_at(scenario: dict, point: dict[str, float]) -> dict[str, tuple[np.ndar
 #: solution does not depend on the pseudo-time path to it, so the retry changes no answer
 #: beyond the loads stop's tolerance; the solve record names it.
 FALLBACK_CFD = {"scheme": "lusgs"}
+#: The first attempt's iteration cap: on the coarse mesh the block scheme reached the
+#: loads stop in 110-200 iterations at every pose it converged, and at the poses where it
+#: stalled it stalled from the start (1.5 orders by iteration 50), so 500 tells a stall
+#: without spending the scenario's 2000 (15-25 min) on it.
+FIRST_ATTEMPT_ITERATIONS = 500
 
 
 def solve_point(task: tuple[dict, dict, str]) -> dict:
@@ -109,8 +114,11 @@ def solve_point(task: tuple[dict, dict, str]) -> dict:
         raw = generate_mesh(scenario, preset, poses)
     except MeshInputError as error:
         return {"refused": f"mesh: {error}"}
-    out = _solved(scenario, raw, poses)
     fallback = {k: v for k, v in FALLBACK_CFD.items() if scenario["cfd"].get(k) != v}
+    first_cfd = scenario["cfd"]
+    if fallback:  # then a stall need not run to the scenario's cap
+        first_cfd = {**first_cfd, "iterations": min(first_cfd["iterations"], FIRST_ATTEMPT_ITERATIONS)}
+    out = _solved({**scenario, "cfd": first_cfd}, raw, poses)
     if "refused" in out and fallback:
         first = out["refused"]
         out = _solved({**scenario, "cfd": {**scenario["cfd"], **fallback}}, raw, poses)
