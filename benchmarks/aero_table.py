@@ -1,23 +1,32 @@
-"""Builds the standard case's draft aerodynamic table, config/tables/standard-draft.npz.
+"""Builds one of the standard case's aerodynamic tables, config/tables/standard-<preset>.npz.
 
-One command regenerates the table that config/standard-aerotable.toml reads (after a
-change to the CFD, say), in two steps, printing each one's progress:
+One command regenerates a table that the table-driven scenarios read (after a change
+to the CFD, say), in two steps, printing each one's progress:
 
-1. `jettison aero-table build` over the grid below (233 of its 384 poses solved on the
-   draft mesh, ~8 s each with 2 workers on 2 cores: about 25-35 min);
-2. `jettison aero-table damping` from the coupled draft run of the standard case
-   (config/verification/mesh-draft.toml; `--run DIR` names one already made, else it
-   is run first, about 5 min): 22 more steady solves at its poses, about 4 min.
+1. `jettison aero-table build` over the preset's grid below, from the recipe
+   config/tables/standard-<preset>.toml;
+2. `jettison aero-table damping` from the coupled run of the standard case on the same
+   preset (`--run DIR` names one already made, else it is run first): steady solves at
+   its poses, every 0.1 s on coarse (11) and 0.05 s on draft (22).
+
+Measured on 2 cores (2 workers):
+  coarse (the default preset, config/standard-aerotable.toml's table): 60 of 144 poses
+      solved, ~50 s each: about 50 min; the coupled run ~15 min; damping ~25 min.
+  draft: 185 of 384 poses (the dx = 7.5 plane refused), ~8 s each: 25-35 min; the
+      coupled run ~5 min; damping ~4 min.
 
 Last line: one JSON object: points, feasible and refused points, build and damping
 times, the identified yaw-rate damping and its standard error.
 
-    .venv/bin/python benchmarks/aero_table.py [--workers 2] [--run COUPLED_DRAFT_RUN] [--out FILE]
+    .venv/bin/python benchmarks/aero_table.py [--preset coarse|draft] [--workers 2]
+        [--run COUPLED_RUN] [--out FILE]
 
-The grid covers the standard case, α = 3 and the first 0.66 s of the 650 kg booster
-(dx 0..7.5 m, dy 0..3 m, yaw -30..0 deg in table coordinates: the boosters yaw
-nose-out, a negative yaw of the right booster about z), its nodes closest near the
-core and at small yaw, where the loads change fastest.
+The grids cover the standard case, alpha = 3 and most of the 650 kg booster's path
+(dx 0..5 m, dy 0..2.2 or 3 m, yaw -30..0 deg in table coordinates: the boosters yaw
+nose-out, a negative yaw of the right booster about z), their nodes closest near the
+core and at small yaw, where the loads change fastest. The coarse grid is a subset of
+the draft one, chosen by interpolating the draft table's subsets along the coupled
+paths (docs/verification.md, "The aero table against the coupled run").
 """
 
 from __future__ import annotations
@@ -31,11 +40,14 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-RECIPE = ROOT / "config" / "tables" / "standard-draft.toml"
-TABLE = ROOT / "config" / "tables" / "standard-draft.npz"
-COUPLED = ROOT / "config" / "verification" / "mesh-draft.toml"
-GRID = "dx=0;0.5;1.5;3;5;7.5,dy=0;0.1;0.3;0.6;1;1.5;2.2;3,yaw=-30;-22;-16;-11;-7;-4;-2;0"
-PRESET = "draft"
+TABLES = ROOT / "config" / "tables"
+# preset -> (grid, the coupled standard case on that preset, the damping's sample spacing s)
+RECIPES = {
+    "coarse": ("dx=0;1.5;3;5,dy=0;0.1;0.3;0.6;1;2.2,yaw=-30;-22;-16;-11;-7;0",
+               ROOT / "config" / "standard.toml", 0.1),
+    "draft": ("dx=0;0.5;1.5;3;5;7.5,dy=0;0.1;0.3;0.6;1;1.5;2.2;3,yaw=-30;-22;-16;-11;-7;-4;-2;0",
+              ROOT / "config" / "verification" / "mesh-draft.toml", 0.05),
+}
 
 
 def streamed(command: list[str]) -> str:
@@ -54,27 +66,32 @@ def streamed(command: list[str]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--preset", choices=sorted(RECIPES), default="coarse")
     parser.add_argument("--workers", type=int, default=2, help="parallel solves (each uses about one core)")
-    parser.add_argument("--run", type=Path, help="a coupled draft run of the standard case (default: run it)")
-    parser.add_argument("--out", default=str(TABLE))
+    parser.add_argument("--run", type=Path,
+                        help="a coupled run of the standard case on the same preset (default: run it)")
+    parser.add_argument("--out", help="default: config/tables/standard-<preset>.npz")
     args = parser.parse_args()
+    grid, coupled, every = RECIPES[args.preset]
+    recipe = TABLES / f"standard-{args.preset}.toml"
+    out = args.out or str(TABLES / f"standard-{args.preset}.npz")
     jettison = [sys.executable, "-m", "jettison"]
     work = Path(tempfile.mkdtemp(prefix="jettison-table-"))
     undamped = work / "undamped.npz"
-    built = json.loads(streamed([*jettison, "aero-table", "build", str(RECIPE), "--preset", PRESET,
-                                 "--grid", GRID, "--workers", str(args.workers), "--out", str(undamped)]))
+    built = json.loads(streamed([*jettison, "aero-table", "build", str(recipe), "--preset", args.preset,
+                                 "--grid", grid, "--workers", str(args.workers), "--out", str(undamped)]))
     run = args.run
     if run is None:
-        run = work / "coupled-draft"
-        streamed([*jettison, "run", str(COUPLED), "--out", str(run), "--quiet"])
+        run = work / f"coupled-{args.preset}"
+        streamed([*jettison, "run", str(coupled), "--out", str(run), "--quiet"])
     started = time.monotonic()
     damping = json.loads(streamed([*jettison, "aero-table", "damping", str(undamped), "--run", str(run),
-                                   "--workers", str(args.workers), "--out", args.out]))
+                                   "--every", str(every), "--workers", str(args.workers), "--out", out]))
     print(json.dumps({"points": built["points"], "feasible_points": built["feasible_points"],
                       "refused_points": built["refused_points"], "build_s": built["build_s"],
                       "damping_s": round(time.monotonic() - started, 1),
                       "n_r_n_m_s": damping["n_r_n_m_s"], "n_r_stderr_n_m_s": damping["stderr_n_m_s"],
-                      "workers": args.workers, "preset": PRESET, "grid": GRID, "out": args.out}))
+                      "workers": args.workers, "preset": args.preset, "grid": grid, "out": out}))
 
 
 if __name__ == "__main__":

@@ -234,8 +234,11 @@ def test_a_failed_case_is_counted_and_listed(tmp_path, support_on_path):
     assert any("case 0000: failed" in n for n in report.notes)
 
 
+SHIPPED_TABLE = ROOT / "config" / "tables" / "standard-coarse.npz"  # config/standard-aerotable.toml's
+
+
 @pytest.mark.parametrize("config, expected", [
-    ("standard-aerotable.toml", ["aero table", "standard-draft.npz", "draft mesh", "damping -4208 N m s"]),
+    ("standard-aerotable.toml", ["aero table", "standard-coarse.npz", "coarse mesh", "yaw-rate damping -"]),
     ("standard.toml", ["coupled CFD, coarse mesh"]),
     ("no air", ["no air"]),
 ])
@@ -254,3 +257,8 @@ def test_the_page_says_where_the_loads_came_from(tmp_path, config, expected):
                      {"case": ["0000", "0001"], "status": ["failed", "completed"]}, {})
     line = loads_line(study)
     assert all(text in line for text in expected), line
+    if config == "standard-aerotable.toml":  # the damping the file holds, as it holds it
+        from jettison.services.aero_table.table import AeroTable
+
+        n_r = AeroTable.load(SHIPPED_TABLE).rate_damping[2, 2]
+        assert f"yaw-rate damping {n_r:.0f} N m s" in line, line
