@@ -300,8 +300,9 @@ def test_a_pose_whose_solve_fails_twice_is_refused_with_both_errors_not_raised(m
 
 def test_a_pose_the_fallback_scheme_solves_says_so(monkeypatch):
     """The block scheme fails, LU-SGS converges: the loads are LU-SGS's and the solve
-    record names the fallback and why it was needed. A pose that ends on the iteration
-    cap (at most 500 for the first attempt) counts as failed too."""
+    record names the fallback and why it was needed. The first attempt ending on its cap
+    (at most 500 iterations) counts as failed; the last attempt's cap, the scenario's
+    own, is accepted as before, its stop in the record."""
     import jettison.services.cfd.mesh.generate as generate
     import jettison.services.cfd.steady_case as steady_case
     from jettison.services.aero_table.build import solve_point
@@ -326,3 +327,11 @@ def test_a_pose_the_fallback_scheme_solves_says_so(monkeypatch):
     assert caps == [("block", 500), ("lusgs", 2000)]
     # A scenario already on the fallback scheme is not solved twice.
     assert solve_point((fake_point_scenario("lusgs"), FAKE_POSE, "draft"))["solve"].get("fallback") is None
+
+    def always_on_the_cap(scenario, raw, progress=None):
+        return converges_with_lusgs_only(scenario, raw) | {"stopped_on": "cap"}
+
+    monkeypatch.setattr(steady_case, "solve_steady_on_mesh", always_on_the_cap)
+    on_cap = solve_point((fake_point_scenario("block"), FAKE_POSE, "draft"))["solve"]
+    assert on_cap["stopped_on"] == "cap" and on_cap["fallback"]["cfd"] == {"scheme": "lusgs"}
+    assert solve_point((fake_point_scenario("lusgs"), FAKE_POSE, "draft"))["solve"]["stopped_on"] == "cap"

@@ -118,19 +118,20 @@ def solve_point(task: tuple[dict, dict, str]) -> dict:
     first_cfd = scenario["cfd"]
     if fallback:  # then a stall need not run to the scenario's cap
         first_cfd = {**first_cfd, "iterations": min(first_cfd["iterations"], FIRST_ATTEMPT_ITERATIONS)}
-    out = _solved({**scenario, "cfd": first_cfd}, raw, poses)
+    out = _solved({**scenario, "cfd": first_cfd}, raw, poses, accept_cap=not fallback)
     if "refused" in out and fallback:
         first = out["refused"]
-        out = _solved({**scenario, "cfd": {**scenario["cfd"], **fallback}}, raw, poses)
+        out = _solved({**scenario, "cfd": {**scenario["cfd"], **fallback}}, raw, poses, accept_cap=True)
         if "refused" in out:
             return {"refused": f"{first}; with {fallback}: {out['refused']}"}
         out["solve"]["fallback"] = {"cfd": fallback, "first_attempt": first}
     return out
 
 
-def _solved(scenario: dict, raw, poses: dict) -> dict:
+def _solved(scenario: dict, raw, poses: dict, accept_cap: bool) -> dict:
     """{"loads", "solve"} of one steady solve, or {"refused": "solver: why"} when it raises,
-    diverges, ends on the iteration cap or gives loads that are not finite."""
+    diverges, gives loads that are not finite or, unless `accept_cap` (the last attempt,
+    on the scenario's own cap: its stop is in the solve record), ends on the cap."""
     from jettison.services.cfd.steady_case import solve_steady_on_mesh
 
     try:
@@ -139,7 +140,7 @@ def _solved(scenario: dict, raw, poses: dict) -> dict:
         cause = error.__cause__ or error.__context__
         reason = f"{type(error).__name__}: {error}" + (f" ({type(cause).__name__}: {cause})" if cause else "")
         return {"refused": f"solver: {reason}"}
-    if result["stopped_on"] not in ("loads", "residual"):
+    if result["stopped_on"] == "diverged" or (result["stopped_on"] == "cap" and not accept_cap):
         return {"refused": f"solver: stopped on {result['stopped_on']} after {result['iterations']} "
                            f"iterations, residual down {result['residual_drop']} orders"}
     loads = point_loads(scenario, poses, result["loads"])
