@@ -10,16 +10,17 @@ to the CFD, say), in two steps, printing each one's progress:
    its poses, every 0.1 s on coarse (11) and 0.05 s on draft (22).
 
 Measured on 2 cores (2 workers):
-  coarse (the default preset, config/standard-aerotable.toml's table): 60 of 144 poses
-      solved, ~50 s each: about 50 min; the coupled run ~15 min; damping ~25 min.
-  draft: 185 of 384 poses (the dx = 7.5 plane refused), ~8 s each: 25-35 min; the
-      coupled run ~5 min; damping ~4 min.
+  draft (config/standard-aerotable.toml's table): 185 of 384 poses (the dx = 7.5 plane
+      refused), ~8 s each: 25-35 min; the coupled run ~5 min; damping ~4 min.
+  coarse (the default preset; not shipped yet, docs/verification.md): 60 poses, ~75 s
+      of one core each where the block scheme converges, several times that where it
+      stalls and LU-SGS takes over; the first 55 took 80 min beside other work.
 
 Last line: one JSON object: points, feasible and refused points, build and damping
 times, the identified yaw-rate damping and its standard error.
 
-    .venv/bin/python benchmarks/aero_table.py [--preset coarse|draft] [--workers 2]
-        [--run COUPLED_RUN] [--out FILE]
+    .venv/bin/python benchmarks/aero_table.py [--preset draft|coarse] [--workers 2]
+        [--run COUPLED_RUN] [--journal FILE] [--out FILE]
 
 The grids cover the standard case, alpha = 3 and most of the 650 kg booster's path
 (dx 0..5 m, dy 0..2.2 or 3 m, yaw -30..0 deg in table coordinates: the boosters yaw
@@ -66,11 +67,12 @@ def streamed(command: list[str]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--preset", choices=sorted(RECIPES), default="coarse")
+    parser.add_argument("--preset", choices=sorted(RECIPES), default="draft")
     parser.add_argument("--workers", type=int, default=2, help="parallel solves (each uses about one core)")
     parser.add_argument("--run", type=Path,
                         help="a coupled run of the standard case on the same preset (default: run it)")
     parser.add_argument("--out", help="default: config/tables/standard-<preset>.npz")
+    parser.add_argument("--journal", help="the build's journal, to resume (default: a new one)")
     args = parser.parse_args()
     grid, coupled, every = RECIPES[args.preset]
     recipe = TABLES / f"standard-{args.preset}.toml"
@@ -79,7 +81,8 @@ def main() -> None:
     work = Path(tempfile.mkdtemp(prefix="jettison-table-"))
     undamped = work / "undamped.npz"
     built = json.loads(streamed([*jettison, "aero-table", "build", str(recipe), "--preset", args.preset,
-                                 "--grid", grid, "--workers", str(args.workers), "--out", str(undamped)]))
+                                 "--grid", grid, "--workers", str(args.workers), "--out", str(undamped),
+                                 *(["--journal", args.journal] if args.journal else [])]))
     run = args.run
     if run is None:
         run = work / f"coupled-{args.preset}"

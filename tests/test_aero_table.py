@@ -231,7 +231,7 @@ def still_state(body, position_world) -> dict:
 
 def test_table_path_is_relative_to_the_file_that_names_it(tmp_path):
     """A file elsewhere that extends standard-aerotable.toml (a study's case) still finds
-    config/tables/standard-coarse.npz, which the base names relative to itself."""
+    config/tables/standard-draft.npz, which the base names relative to itself."""
     from jettison.interface.participant import RunContext
     from jettison.scenario import load_scenario
     from jettison.services.aero_table.provider import table_path
@@ -242,7 +242,7 @@ def test_table_path_is_relative_to_the_file_that_names_it(tmp_path):
     scenario = load_scenario(case)
     run = RunContext(run_id="t", name="aero_table", scenario=scenario, t_start=0.0, t_end=0.01,
                      dt=1e-3, stage=1, options=scenario["participants"]["aero_table"]["options"])
-    assert table_path(run) == config / "tables" / "standard-coarse.npz"
+    assert table_path(run) == config / "tables" / "standard-draft.npz"
 
 
 def test_the_journal_keeps_what_was_solved_and_only_for_its_own_build(tmp_path):

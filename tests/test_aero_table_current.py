@@ -10,7 +10,8 @@ loads_tolerance (1e-3) over its window, so today's CFD gives the file's loads to
 within that. A change to the CFD that moves them further fails here, and the table
 must be rebuilt (python benchmarks/aero_table.py --preset PRESET). Measured on the
 draft table: 0.0 (bit for bit); the stale table it replaced 0.13 (right booster) and
-0.037 (left). The coarse one's solve takes about 2 min on one core.
+0.037 (left). Every config/tables/standard-<preset>.npz is checked (a coarse one's
+solve takes about 2 min on one core).
 """
 
 from __future__ import annotations
@@ -29,7 +30,10 @@ CONFIG = Path(__file__).parents[1] / "config"
 pytestmark = pytest.mark.slow
 
 
-@pytest.mark.parametrize("preset", ["coarse", "draft"])
+SHIPPED = sorted(p.stem.removeprefix("standard-") for p in (CONFIG / "tables").glob("standard-*.npz"))
+
+
+@pytest.mark.parametrize("preset", SHIPPED)
 def test_the_shipped_tables_start_pose_is_todays_steady_solution(preset):
     table = AeroTable.load(CONFIG / "tables" / f"standard-{preset}.npz")
     recipe = load_scenario(CONFIG / "tables" / f"standard-{preset}.toml")

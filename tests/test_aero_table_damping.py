@@ -138,7 +138,7 @@ def test_table_check_of_a_run_of_the_same_table_finds_no_difference(tmp_path):
     case.write_text(f'extends = "{CONFIG / "standard-aerotable.toml"}"\n[run]\nt_end = 0.2\n')
     run_in_process(case, tmp_path / "reference")
     (tmp_path / "reference" / "run.json").write_text(json.dumps({"scenario_path": str(case)}))
-    result = compare(CONFIG / "tables" / "standard-coarse.npz", [tmp_path / "reference"], tmp_path / "check")
+    result = compare(CONFIG / "tables" / "standard-draft.npz", [tmp_path / "reference"], tmp_path / "check")
     right = result["cases"]["reference"]["booster_right"]
     assert right["table"] == right["coupled"] and right["table"]["dY_from_t0_m"] > 0.0
     assert set(right["difference_pct"].values()) == {0.0}

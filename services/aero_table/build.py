@@ -311,6 +311,7 @@ def add_cli(subparsers) -> None:
     build.add_argument("--preset", default=None, help="mesh preset (default: the scenario's)")
     build.add_argument("--workers", type=int, default=2)
     build.add_argument("--out", required=True, help="the table file (.npz)")
+    build.add_argument("--journal", help="each solved pose, to resume from (default: OUT.points.jsonl)")
     build.set_defaults(func=_cmd_build)
     from .damping import add_cli as add_damping_cli  # damping.py imports this module
 
@@ -323,7 +324,7 @@ def _cmd_build(args) -> int:
     scenario = load_scenario(args.scenario)
     grid = parse_grid(args.grid)
     preset = args.preset or scenario["cfd"]["preset"]
-    journal = Path(args.out).with_suffix(".points.jsonl")
+    journal = Path(args.journal) if args.journal else Path(args.out).with_suffix(".points.jsonl")
     table = build_table(scenario, grid, preset, args.workers,
                         progress=lambda line: print(line, flush=True), journal=journal)
     table.save(Path(args.out))
