@@ -10,17 +10,19 @@ to the CFD, say), in two steps, printing each one's progress:
    its poses, every 0.1 s on coarse (11) and 0.05 s on draft (22).
 
 Measured on 2 cores (2 workers):
-  draft (config/standard-aerotable.toml's table): 185 of 384 poses (the dx = 7.5 plane
+  coarse (the default preset, config/standard-aerotable.toml's table): 60 feasible of
+      144 poses; 47 converge with the block scheme in 61-200 s of one core each, 9 stall
+      and LU-SGS reaches the loads stop after 5-10 min (one its 2000-iteration cap), 4
+      near the core converge with neither (~25 min each) and are filled: about 4 CPU
+      hours, two hours on 2 cores; the coupled run ~12 min; damping (11 solves) ~10 min.
+  draft (kept for the draft comparisons): 185 of 384 poses (the dx = 7.5 plane
       refused), ~8 s each: 25-35 min; the coupled run ~5 min; damping ~4 min.
-  coarse (the default preset; not shipped yet, docs/verification.md): 60 poses, ~75 s
-      of one core each where the block scheme converges, several times that where it
-      stalls and LU-SGS takes over; the first 55 took 80 min beside other work.
 
 Last line: one JSON object: points, feasible and refused points, build and damping
 times, the identified yaw-rate damping and its standard error.
 
     .venv/bin/python benchmarks/aero_table.py [--preset draft|coarse] [--workers 2]
-        [--run COUPLED_RUN] [--journal FILE] [--out FILE]
+        [--run COUPLED_RUN] [--journal FILE [--keep-refused]] [--out FILE]
 
 The grids cover the standard case, alpha = 3 and most of the 650 kg booster's path
 (dx 0..5 m, dy 0..2.2 or 3 m, yaw -30..0 deg in table coordinates: the boosters yaw
@@ -73,6 +75,8 @@ def main() -> None:
                         help="a coupled run of the standard case on the same preset (default: run it)")
     parser.add_argument("--out", help="default: config/tables/standard-<preset>.npz")
     parser.add_argument("--journal", help="the build's journal, to resume (default: a new one)")
+    parser.add_argument("--keep-refused", action="store_true",
+                        help="resuming, do not solve again the poses the journal has refused")
     args = parser.parse_args()
     grid, coupled, every = RECIPES[args.preset]
     recipe = TABLES / f"standard-{args.preset}.toml"
@@ -82,7 +86,8 @@ def main() -> None:
     undamped = work / "undamped.npz"
     built = json.loads(streamed([*jettison, "aero-table", "build", str(recipe), "--preset", args.preset,
                                  "--grid", grid, "--workers", str(args.workers), "--out", str(undamped),
-                                 *(["--journal", args.journal] if args.journal else [])]))
+                                 *(["--journal", args.journal] if args.journal else []),
+                                 *(["--keep-refused"] if args.keep_refused else [])]))
     run = args.run
     if run is None:
         run = work / f"coupled-{args.preset}"

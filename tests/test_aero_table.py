@@ -231,7 +231,7 @@ def still_state(body, position_world) -> dict:
 
 def test_table_path_is_relative_to_the_file_that_names_it(tmp_path):
     """A file elsewhere that extends standard-aerotable.toml (a study's case) still finds
-    config/tables/standard-draft.npz, which the base names relative to itself."""
+    config/tables/standard-coarse.npz, which the base names relative to itself."""
     from jettison.interface.participant import RunContext
     from jettison.scenario import load_scenario
     from jettison.services.aero_table.provider import table_path
@@ -242,13 +242,13 @@ def test_table_path_is_relative_to_the_file_that_names_it(tmp_path):
     scenario = load_scenario(case)
     run = RunContext(run_id="t", name="aero_table", scenario=scenario, t_start=0.0, t_end=0.01,
                      dt=1e-3, stage=1, options=scenario["participants"]["aero_table"]["options"])
-    assert table_path(run) == config / "tables" / "standard-draft.npz"
+    assert table_path(run) == config / "tables" / "standard-coarse.npz"
 
 
 def test_the_journal_keeps_what_was_solved_and_only_for_its_own_build(tmp_path):
     """Points written before a kill are read back (a last line cut short is dropped);
     a journal of another build (another key) is not used but started over."""
-    from jettison.services.aero_table.build import PointJournal
+    from jettison.services.aero_table.journal import PointJournal
 
     path = tmp_path / "t.points.jsonl"
     first = PointJournal(path, "key-a")

@@ -4,6 +4,7 @@ mask against hand-computed distances; the standard case run with the committed t
 from __future__ import annotations
 
 import copy
+import json
 from pathlib import Path
 
 import numpy as np
@@ -237,3 +238,27 @@ def test_a_build_run_again_takes_every_point_from_its_journal(mini, mini_table, 
     for name in BOOSTERS:
         np.testing.assert_array_equal(again.force[name], mini_table.force[name])
         np.testing.assert_array_equal(again.moment[name], mini_table.moment[name])
+
+
+@pytest.mark.slow
+def test_a_refusal_in_the_journal_is_kept_on_request_else_solved_again(mini, mini_table, mini_journal,
+                                                                      tmp_path):
+    """A journal whose last word on a feasible point is a solver refusal: with
+    retry_refused=False that point stays refused (its reason in the provenance, its node
+    filled by the fill rule) and nothing is solved; by default it is solved again, and
+    that solve gives the first build's loads to the bit."""
+    idx = next(tuple(int(i) for i in node) for node in np.argwhere(mini_table.feasible))
+    journal = tmp_path / "refused.points.jsonl"
+    journal.write_text(mini_journal.read_text() + json.dumps(
+        {"idx": list(idx), "out": {"refused": "solver: stopped on cap (written by the test)"}}) + "\n")
+    kept = build_table(mini, GRID, PRESET, workers=1, progress=lambda _line: None,
+                       journal=journal, retry_refused=False)
+    refused = kept.provenance["feasibility"]["refused"]
+    assert [r["reason"] for r in refused] == ["solver: stopped on cap (written by the test)"]
+    assert not kept.feasible[idx] and kept.feasible.sum() == mini_table.feasible.sum() - 1
+    assert kept.provenance["points_from_journal"] == int(mini_table.feasible.sum())
+
+    again = build_table(mini, GRID, PRESET, workers=1, progress=lambda _line: None, journal=journal)
+    assert again.provenance["feasibility"]["refused"] == [] and again.feasible[idx]
+    for name in BOOSTERS:
+        np.testing.assert_array_equal(again.force[name][idx], mini_table.force[name][idx])

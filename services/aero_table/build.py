@@ -13,14 +13,14 @@ dy). Points are solved in parallel processes; the table file records its provena
 
 A build takes an hour on the default mesh, so each point's result is appended to a
 journal beside the output (OUT.points.jsonl) as it comes: the same command run again
-after a crash or a kill solves only the points the journal lacks (the journal's first
-line names the scenario, grid, preset and clearance it belongs to; another one is not
-used), and the journal is removed once the table is written.
+after a crash or a kill solves only the points the journal lacks, and those the solver
+refused unless --keep-refused (the journal's first line names the scenario, grid, preset
+and clearance it belongs to; another one is not used), and the journal is removed once
+the table is written.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import multiprocessing
 import subprocess
@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .feasibility import MIN_CLEARANCE_M, PoseClearance, fill_infeasible
+from .journal import PointJournal, journal_key, scenario_digest
 from .table import AXES, AeroTable
 
 FILL_RULE = ("an infeasible node takes the loads of the first feasible node at larger dy in "
@@ -180,7 +181,7 @@ def grid_point(grid: dict[str, np.ndarray], idx: tuple) -> dict[str, float]:
 
 def build_table(scenario: dict, grid: dict[str, np.ndarray], preset: str, workers: int = 2,
                 progress=print, min_clearance_m: float = MIN_CLEARANCE_M,
-                journal: Path | None = None) -> AeroTable:
+                journal: Path | None = None, retry_refused: bool = True) -> AeroTable:
     shape = tuple(len(v) for v in grid.values())
     clearance, feasible = feasibility_mask(scenario, grid, min_clearance_m)
     nodes = [tuple(int(i) for i in idx) for idx in np.argwhere(feasible)]
@@ -194,9 +195,11 @@ def build_table(scenario: dict, grid: dict[str, np.ndarray], preset: str, worker
     if known:
         progress(f"aero-table: {len(known)} points from the journal {journal}")
     started = time.monotonic()
-    # A pose the solver refused is tried again (the code may have changed since); one the
-    # mesher refused is not (its far field and the pose decide that alone).
-    known = {idx: out for idx, out in known.items() if not out.get("refused", "").startswith("solver:")}
+    # A pose the solver refused is tried again (the code may have changed since) unless
+    # the user keeps the refusal (a pose known not to converge costs half an hour); one
+    # the mesher refused is not (its far field and the pose decide that alone).
+    if retry_refused:
+        known = {idx: out for idx, out in known.items() if not out.get("refused", "").startswith("solver:")}
     todo = [idx for idx in nodes if idx not in known]
     tasks = [(idx, (scenario, grid_point(grid, idx), preset)) for idx in todo]
     results = dict(known)
@@ -234,55 +237,9 @@ def _solve_indexed(task: tuple[tuple, tuple]) -> tuple[tuple, dict]:
     return idx, solve_point(point_task)
 
 
-def journal_key(scenario: dict, grid: dict, preset: str, min_clearance_m: float) -> str:
-    """What a journal's points depend on: the resolved scenario, the grid, preset, clearance."""
-    body = json.dumps({"scenario": {k: v for k, v in scenario.items() if k != "meta"},
-                       "grid": {k: np.asarray(v).tolist() for k, v in grid.items()},
-                       "preset": preset, "min_clearance_m": min_clearance_m}, sort_keys=True)
-    return hashlib.sha256(body.encode()).hexdigest()
-
-
-class PointJournal:
-    """Each solved point's result, one JSON line each, after a first line with the key."""
-
-    def __init__(self, path: Path | None, key: str):
-        self.path, self.key = path, key
-
-    def start(self) -> dict[tuple, dict]:
-        """The points a journal of the same key holds; else a new journal (none: {})."""
-        if self.path is None:
-            return {}
-        known = self._read()
-        if not known:
-            self.path.write_text(json.dumps({"key": self.key}) + "\n")
-        return known
-
-    def _read(self) -> dict[tuple, dict]:
-        if not self.path.exists():
-            return {}
-        entries = [_json_or_none(line) for line in self.path.read_text().splitlines()]
-        if not entries or not entries[0] or entries[0].get("key") != self.key:
-            return {}  # another build's, or none: started over
-        # Only the last line can be cut short (by a kill): the points before it stand.
-        return {tuple(e["idx"]): e["out"] for e in entries[1:] if e is not None}
-
-    def add(self, idx: tuple, out: dict) -> None:
-        if self.path is not None:
-            with open(self.path, "a") as f:
-                f.write(json.dumps({"idx": list(idx), "out": out}) + "\n")
-
-
-def _json_or_none(line: str) -> dict | None:
-    try:
-        return json.loads(line)
-    except json.JSONDecodeError:
-        return None
-
-
 def provenance(scenario: dict, grid: dict, preset: str) -> dict:
-    body = json.dumps({k: v for k, v in scenario.items() if k != "meta"}, sort_keys=True)
     return {"scenario": scenario["run"]["name"], "scenario_files": scenario["meta"]["files"],
-            "scenario_sha256": hashlib.sha256(body.encode()).hexdigest(),
+            "scenario_sha256": scenario_digest(scenario),
             "mesh_preset": preset, "flow": scenario.get("flow"), "cfd": scenario.get("cfd"),
             "grid": {k: v.tolist() for k, v in grid.items()},
             "solver": f"jettison {metadata.version('jettison')} cfd", "source": source_revision(),
@@ -312,6 +269,8 @@ def add_cli(subparsers) -> None:
     build.add_argument("--workers", type=int, default=2)
     build.add_argument("--out", required=True, help="the table file (.npz)")
     build.add_argument("--journal", help="each solved pose, to resume from (default: OUT.points.jsonl)")
+    build.add_argument("--keep-refused", action="store_true",
+                       help="do not solve again the poses the journal records as refused by the solver")
     build.set_defaults(func=_cmd_build)
     from .damping import add_cli as add_damping_cli  # damping.py imports this module
 
@@ -326,7 +285,8 @@ def _cmd_build(args) -> int:
     preset = args.preset or scenario["cfd"]["preset"]
     journal = Path(args.journal) if args.journal else Path(args.out).with_suffix(".points.jsonl")
     table = build_table(scenario, grid, preset, args.workers,
-                        progress=lambda line: print(line, flush=True), journal=journal)
+                        progress=lambda line: print(line, flush=True), journal=journal,
+                        retry_refused=not args.keep_refused)
     table.save(Path(args.out))
     journal.unlink(missing_ok=True)
     feasibility = table.provenance["feasibility"]
