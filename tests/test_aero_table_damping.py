@@ -87,7 +87,7 @@ def test_identification_recovers_the_damping_of_a_table_driven_run(tmp_path):
     back to round-off; so the samples pair each load with the pose and rate it came from."""
     from jettison.in_process import run_in_process
 
-    shipped = AeroTable.load(CONFIG / "tables" / "standard-draft.npz")
+    shipped = AeroTable.load(CONFIG / "tables" / "standard-coarse.npz")
     damped = with_damping(shipped, {"n_r_n_m_s": -3000.0})
     damped.save(tmp_path / "damped.npz")
     case = tmp_path / "case.toml"
@@ -110,7 +110,7 @@ def test_identification_recovers_the_damping_of_a_table_driven_run(tmp_path):
 def test_interpolation_error_is_the_rms_of_a_known_offset():
     """Steady loads that differ from the table's by a known amount at every pose give that
     amount as the rms, and the amount over the steady loads' rms as the share."""
-    shipped = AeroTable.load(CONFIG / "tables" / "standard-draft.npz")
+    shipped = AeroTable.load(CONFIG / "tables" / "standard-coarse.npz")
     points = [{"dx_m": 0.3 * i, "dy_m": 0.1 + 0.2 * i, "yaw_deg": -2.0 * i} for i in range(5)]
     samples = []
     for i, point in enumerate(points):
@@ -138,7 +138,7 @@ def test_table_check_of_a_run_of_the_same_table_finds_no_difference(tmp_path):
     case.write_text(f'extends = "{CONFIG / "standard-aerotable.toml"}"\n[run]\nt_end = 0.2\n')
     run_in_process(case, tmp_path / "reference")
     (tmp_path / "reference" / "run.json").write_text(json.dumps({"scenario_path": str(case)}))
-    result = compare(CONFIG / "tables" / "standard-draft.npz", [tmp_path / "reference"], tmp_path / "check")
+    result = compare(CONFIG / "tables" / "standard-coarse.npz", [tmp_path / "reference"], tmp_path / "check")
     right = result["cases"]["reference"]["booster_right"]
     assert right["table"] == right["coupled"] and right["table"]["dY_from_t0_m"] > 0.0
     assert set(right["difference_pct"].values()) == {0.0}

@@ -234,11 +234,11 @@ def test_a_failed_case_is_counted_and_listed(tmp_path, support_on_path):
     assert any("case 0000: failed" in n for n in report.notes)
 
 
-SHIPPED_TABLE = ROOT / "config" / "tables" / "standard-draft.npz"  # config/standard-aerotable.toml's
+SHIPPED_TABLE = ROOT / "config" / "tables" / "standard-coarse.npz"  # config/standard-aerotable.toml's
 
 
 @pytest.mark.parametrize("config, expected", [
-    ("standard-aerotable.toml", ["aero table", "standard-draft.npz", "draft mesh", "yaw-rate damping -"]),
+    ("standard-aerotable.toml", ["aero table", "standard-coarse.npz", "coarse mesh", "yaw-rate damping -"]),
     ("standard.toml", ["coupled CFD, coarse mesh"]),
     ("no air", ["no air"]),
 ])
