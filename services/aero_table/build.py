@@ -11,12 +11,12 @@ the reason in the provenance and on the progress line; the others go on. Infeasi
 nodes are filled by feasibility.fill_infeasible (the nearest feasible node outward in
 dy). Points are solved in parallel processes; the table file records its provenance.
 
-A build takes an hour on the default mesh, so each point's result is appended to a
-journal beside the output (OUT.points.jsonl) as it comes: the same command run again
-after a crash or a kill solves only the points the journal lacks, and those the solver
-refused unless --keep-refused (the journal's first line names the scenario, grid, preset
-and clearance it belongs to; another one is not used), and the journal is removed once
-the table is written.
+A build takes hours on the default mesh (two on 2 cores), so each point's result is
+appended to a journal beside the output (OUT.points.jsonl, journal.py) as it comes: the
+same command run again after a crash or a kill solves only the points the journal
+lacks, and those the solver refused unless --keep-refused (the journal's first line
+names the scenario, grid, preset and clearance it belongs to; another one is not used),
+and the journal is removed once the table is written.
 """
 
 from __future__ import annotations

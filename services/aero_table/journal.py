@@ -60,5 +60,3 @@ def _json_or_none(line: str) -> dict | None:
         return json.loads(line)
     except json.JSONDecodeError:
         return None
-
-

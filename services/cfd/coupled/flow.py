@@ -118,7 +118,9 @@ class CoupledFlow:
             self.timers.motion_s += time.perf_counter() - started
             if step.decision is Decision.REMESH_BEFORE:
                 raise CfdInputError("the mesh regenerated at t^n cannot take one step of motion: "
-                                    "the coupling step is too long for the bodies' speed")
+                                    "the coupling step is too long for the bodies' speed, or two "
+                                    "bodies are too close for a mesh to follow (a gap of a few mm: "
+                                    "the run's clearance/* messages say how close)")
         started = time.perf_counter()
         if self.settings.coupled.coupling == "dual_time":
             self.stepper.loads_points = {body: pose[0] for body, pose in poses_next.items()}
