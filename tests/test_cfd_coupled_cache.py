@@ -20,7 +20,10 @@ FLOW = {"mach": 1.6, "pressure": 4728.9, "temperature": 217.65}
 CFD = {"preset": "draft", "order": 1}
 # The modules the t0 solve is made of (coupled/flow.py converge_steady): the operator,
 # the pseudo-time solver, the [cfd] settings, the free stream, RawMesh -> FVMesh.
-STEADY_SOLVE_MODULES = ("euler.residual", "time.steady", "settings", "euler.gas", "mesh.finite_volume")
+# time.settled: the loads stop, which decides where a t0 solve stopped on its loads ends
+# (it was once left out, so a change to it reused flows that the new stop ends elsewhere).
+STEADY_SOLVE_MODULES = ("euler.residual", "time.steady", "time.settled", "settings", "euler.gas",
+                        "mesh.finite_volume")
 
 
 @pytest.fixture

@@ -28,10 +28,11 @@ from .source_closure import import_closure
 
 CFD_PACKAGE = __package__.rpartition(".")[0]  # jettison.services.cfd
 # Where the t0 solve's pieces live, relative to the CFD package: the discrete operator
-# R(U), the pseudo-time solver, the [cfd] settings with their defaults, the free stream
-# of [flow] and the RawMesh -> FVMesh step. Their imports are followed from here.
-SOLVER_ENTRIES = ("euler.residual", "time.steady", "time.lusgs", "gradients.stencil", "settings", "euler.gas",
-                  "mesh.finite_volume")
+# R(U), the pseudo-time solver, the loads stop (where a solve stopped on its loads ends
+# decides its U), the [cfd] settings with their defaults, the free stream of [flow] and
+# the RawMesh -> FVMesh step. Their imports are followed from here.
+SOLVER_ENTRIES = ("euler.residual", "time.steady", "time.lusgs", "time.settled", "gradients.stencil",
+                  "settings", "euler.gas", "mesh.finite_volume")
 
 
 def solver_sources() -> dict[str, Path]:
