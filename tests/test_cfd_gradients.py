@@ -108,3 +108,37 @@ def test_a_pickled_stencil_is_rebuilt_bit_for_bit_without_its_arrays(mesh):
     stencil.gradients(W, ghost, grads[0])
     again.gradients(W, ghost, grads[1])
     np.testing.assert_array_equal(grads[0], grads[1])
+
+
+def test_first_gradients_on_a_moved_mesh_make_the_same_inverse_as_a_separate_pass(mesh):
+    """A coupled step moves the mesh, then takes fresh gradients: they accumulate each
+    cell's normal matrix in their own pass over the stencil. Reference: the same
+    gradients with A^{-1} made first by its own kernel (reading `inverse`), bit for bit,
+    and that A^{-1} against numpy's inverse of A assembled here from the stencil points."""
+    import dataclasses
+
+    rng = np.random.default_rng(5)
+    moved = dataclasses.replace(mesh, cell_centroid=mesh.cell_centroid
+                                + 0.01 * rng.normal(size=mesh.cell_centroid.shape))
+    W, ghost = rng.normal(size=(mesh.n_cells, 5)), rng.normal(size=(mesh.n_faces - mesh.n_interior, 5))
+    fused, separate = GradientStencil(mesh, "vertex"), GradientStencil(mesh, "vertex")
+    grads = [np.zeros((mesh.n_cells, 5, 3)) for _ in range(2)]
+    bounds = [(np.zeros((mesh.n_cells, 5)), np.zeros((mesh.n_cells, 5))) for _ in range(2)]
+    fused.update_geometry(moved)
+    fused.gradients(W, ghost, grads[0], *bounds[0])
+    separate.update_geometry(moved)
+    inverse = separate.inverse.copy()
+    separate.gradients(W, ghost, grads[1], *bounds[1])
+    np.testing.assert_array_equal(grads[0], grads[1])
+    np.testing.assert_array_equal(bounds[0][0], bounds[1][0])
+    np.testing.assert_array_equal(fused.inverse, inverse)
+    xc, xg = moved.cell_centroid, separate.ghost_points
+    for c in (0, mesh.n_cells // 3, mesh.n_cells - 1):
+        points = [xc[j] for j in separate.cells[separate.offsets[c]:separate.offsets[c + 1]]]
+        points += [xg[f - mesh.n_interior] for k, f in enumerate(mesh.cell_faces[c])
+                   if mesh.cell_neighbours[c, k] < 0]
+        d = np.array(points) - xc[c]
+        a = np.einsum("k,ki,kj->ij", 1.0 / (d * d).sum(axis=1), d, d)
+        exact = np.linalg.inv(a)
+        np.testing.assert_allclose(inverse[c], exact, rtol=0,
+                                   atol=10.0 * np.linalg.cond(a) * np.finfo(float).eps * np.abs(exact).max())

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from jettison.services.cfd.mesh.quality import quality_summary, tet_mean_ratio, tet_volumes
+from jettison.services.cfd.mesh.quality import quality_summary, tet_health, tet_mean_ratio, tet_volumes
 from jettison.services.cfd.mesh.topology import orient_tets
 
 REGULAR = np.array([[1.0, 1.0, 1.0], [1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0]])
@@ -52,3 +52,19 @@ def test_summary_reports_count_and_extremes():
     assert summary["cells"] == 2
     assert summary["quality_max"] == pytest.approx(1.0, abs=1e-12)
     assert summary["quality_min"] == pytest.approx(12 * 0.5 ** (2 / 3) / 9, abs=1e-12)
+
+
+def test_the_watch_summary_is_the_minima_of_the_per_tet_kernels():
+    """tet_health (the mesh-motion watch's one pass) against the per-tet kernels: the
+    least quality and volume and the count of tets with V <= 0, exactly (minima round
+    nothing), on a jittered box mesh kept valid and one jittered until tets invert."""
+    from jettison.services.cfd.mesh.boxmesh import box_mesh
+
+    raw = box_mesh((6, 5, 4), (1.0, 0.8, 0.6))
+    rng = np.random.default_rng(7)
+    for scale, inverts in ((0.005, False), (0.08, True)):
+        nodes = raw.nodes + scale * rng.normal(size=raw.nodes.shape)
+        volumes, quality = tet_volumes(nodes, raw.tets), tet_mean_ratio(nodes, raw.tets)
+        inverted = int(np.count_nonzero(volumes <= 0.0))
+        assert (inverted > 0) == inverts
+        assert tet_health(nodes, raw.tets) == (quality.min(), volumes.min(), inverted)

@@ -153,15 +153,20 @@ def test_lagged_gradients_reach_the_same_step_solution():
     assert np.abs(U - converged[1]).max() > 1e-7
 
 
-def test_after_a_step_the_face_fluxes_are_those_of_the_new_state():
-    """Reference: the loads come from the face fluxes the operator holds after a step.
-    After the last sub-iteration's update the stepper evaluates the residual once more,
-    so at first order (no gradients, nothing lagged) those fluxes must equal a fresh
-    evaluation at U^{n+1} exactly; without it they would be one update old."""
-    mesh, op, U = _sod_setup(100, order=1)
-    settings = DualTimeSettings(dual_drop=12.0, dual_subiterations=3, dual_cfl=50.0, dual_gradient_every=1)
-    stepper = DualTimeStepper(op, settings, DT_DUAL, U)
-    assert stepper.step(U).subiterations == 3
-    after_step = op.face_flux.copy()
-    op.residual(U, np.zeros_like(U))
-    assert np.array_equal(after_step, op.face_flux)
+def test_after_a_step_the_boundary_fluxes_are_those_of_the_new_state():
+    """Reference: the loads come from the boundary face fluxes the operator holds after a
+    step. After the last sub-iteration's update the stepper evaluates them once more, so
+    they must equal a fresh evaluation at U^{n+1} exactly: at first order (no gradients)
+    a fresh residual's, at second order one with the step's lagged gradients; without it
+    they would be one update old (which the interior faces, not evaluated again, are)."""
+    for order, every in ((1, 1), (2, 5)):
+        mesh, op, U = _sod_setup(100, order=order)
+        settings = DualTimeSettings(dual_drop=12.0, dual_subiterations=3, dual_cfl=50.0,
+                                    dual_gradient_every=every)
+        stepper = DualTimeStepper(op, settings, DT_DUAL, U)
+        assert stepper.step(U).subiterations == 3
+        boundary = slice(mesh.n_interior, mesh.n_faces)
+        after_step = op.face_flux.copy()
+        op.residual(U, np.zeros_like(U), lagged_gradients=order == 2)
+        assert np.array_equal(after_step[boundary], op.face_flux[boundary])
+        assert not np.array_equal(after_step[:mesh.n_interior], op.face_flux[:mesh.n_interior])

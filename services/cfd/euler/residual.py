@@ -67,9 +67,11 @@ def _spectral_radius(l0, l1, l2, l3, l4, r0, r1, r2, r3, r4, nx, ny, nz, vgn, ga
 @njit(cache=True, parallel=True)
 def face_fluxes(fid, order, W, grad, phi, ghost, xc, face_owner, face_neighbour, face_normal,
                 face_area, face_centroid, face_kind, face_vgn, n_interior, winf, gamma,
-                face_flux, face_lambda):
-    """face_flux[f] = F(W_L, W_R) A_f (owner -> neighbour), face_lambda[f] = |q| + a."""
-    for f in prange(face_owner.shape[0]):
+                face_flux, face_lambda, first_face=0):
+    """face_flux[f] = F(W_L, W_R) A_f (owner -> neighbour), face_lambda[f] = |q| + a, for
+    the faces from first_face on (0: all; n_interior: the boundary faces)."""
+    for i in prange(face_owner.shape[0] - first_face):
+        f = first_face + i
         o = face_owner[f]
         nx, ny, nz = face_normal[f, 0], face_normal[f, 1], face_normal[f, 2]
         vgn = face_vgn[f]
@@ -200,3 +202,18 @@ class SpatialOperator:
                     self.gamma, self.face_flux, self.face_lambda)
         gather_residual(self.face_flux, self.face_lambda, m.face_area, m.cell_faces,
                         m.cell_face_sign, R, self.spectral)
+
+    def boundary_fluxes(self, U: np.ndarray) -> None:
+        """W of U, and face_flux on the boundary faces only, with the gradients and limiter
+        of the last evaluation: what the loads and the surface pressure read, the same
+        bits as a residual evaluation with lagged gradients would give them, at a few
+        percent of its cost (time/dual.py, after a step's last update). The interior
+        faces keep the fluxes of that last evaluation; R and spectral are not made."""
+        m = self.mesh
+        conservative_to_primitive(U, self.gamma, self.W)
+        boundary_ghosts(self.W, m.face_owner, m.face_normal, m.face_kind, self.face_vgn,
+                        m.n_interior, self.winf, self.gamma, self.ghost)
+        face_fluxes(self.flux_id, self.order, self.W, self.grad, self.phi, self.ghost,
+                    m.cell_centroid, m.face_owner, m.face_neighbour, m.face_normal, m.face_area,
+                    m.face_centroid, m.face_kind, self.face_vgn, m.n_interior, self.winf,
+                    self.gamma, self.face_flux, self.face_lambda, m.n_interior)

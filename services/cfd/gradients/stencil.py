@@ -62,18 +62,27 @@ def _stencil_point(s, c, xc, xg, offsets, cells, cell_faces, cell_neighbours, n_
     return -1 - g, xg[g, 0], xg[g, 1], xg[g, 2]
 
 
+@njit(cache=True, inline="always")
+def _store_inverse(inv, c, a00, a01, a02, a11, a12, a22):
+    """inv[c] = A^{-1} of the symmetric A given by its upper triangle."""
+    c00, c01, c02, _, c11, c12, _, _, c22, det = adjugate3(a00, a01, a02, a01, a11, a12,
+                                                            a02, a12, a22)
+    r = 1.0 / det
+    inv[c, 0, 0], inv[c, 0, 1], inv[c, 0, 2] = c00 * r, c01 * r, c02 * r
+    inv[c, 1, 0], inv[c, 1, 1], inv[c, 1, 2] = c01 * r, c11 * r, c12 * r
+    inv[c, 2, 0], inv[c, 2, 1], inv[c, 2, 2] = c02 * r, c12 * r, c22 * r
+
+
 @njit(cache=True, parallel=True)
-def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_interior, xg):
-    """A^{-1} (M, 3, 3) of every cell's stencil (neighbours and own ghosts).
+def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_interior, xg, inv):
+    """inv (M, 3, 3) = A^{-1} of every cell's stencil (neighbours and own ghosts).
 
     A is symmetric positive definite and O(1) (weights 1/|d|^2), so the adjugate over
     the determinant is accurate; A is accumulated as its upper triangle, in scalars,
-    so the parallel loop makes no arrays (this runs every coupling step on a moving
-    mesh)."""
-    m = xc.shape[0]
-    inv = np.empty((m, 3, 3))
+    so the parallel loop makes no arrays. (A moving mesh's coupled step gets A^{-1}
+    from its first fresh gradients instead: stencil_gradients with new_geometry.)"""
     skip = -1 - xg.shape[0]
-    for c in prange(m):
+    for c in prange(xc.shape[0]):
         a00 = a01 = a02 = a11 = a12 = a22 = 0.0
         for s in range(offsets[c], offsets[c + 1] + 4):
             j, px, py, pz = _stencil_point(s, c, xc, xg, offsets, cells, cell_faces,
@@ -88,61 +97,72 @@ def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_
             a11 += w * d1 * d1
             a12 += w * d1 * d2
             a22 += w * d2 * d2
-        c00, c01, c02, _, c11, c12, _, _, c22, det = adjugate3(a00, a01, a02, a01, a11, a12,
-                                                                a02, a12, a22)
-        r = 1.0 / det
-        inv[c, 0, 0], inv[c, 0, 1], inv[c, 0, 2] = c00 * r, c01 * r, c02 * r
-        inv[c, 1, 0], inv[c, 1, 1], inv[c, 1, 2] = c01 * r, c11 * r, c12 * r
-        inv[c, 2, 0], inv[c, 2, 1], inv[c, 2, 2] = c02 * r, c12 * r, c22 * r
-    return inv
+        _store_inverse(inv, c, a00, a01, a02, a11, a12, a22)
 
 
 @njit(cache=True, parallel=True)
 def stencil_gradients(W, ghost, xc, xg, offsets, cells, cell_faces, cell_neighbours, n_interior,
-                      inv, grad, with_bounds, lo, hi):
+                      inv, new_geometry, grad, with_bounds, lo, hi):
     """grad[c, v, :] = A_c^{-1} sum_k w_k d_k (W_k[v] - W_c[v]) for the five primitives
     and, if with_bounds, lo/hi = min/max of W over the stencil and c itself, in the same
     pass over the neighbours (gather, race-free; scalar accumulators: no allocation in
-    the parallel loop)."""
-    skip = -1 - xg.shape[0]
+    the parallel loop). With new_geometry, A_c is accumulated in that pass too and
+    A_c^{-1} stored in inv (the same sums, in the same order, as
+    _inverse_normal_matrices: the same bits); otherwise inv is read.
+
+    The stencil's cells come first, then the cell's own ghosts (_stencil_point's order).
+    """
     for c in prange(W.shape[0]):
         b00 = b01 = b02 = b10 = b11 = b12 = b20 = b21 = b22 = 0.0
         b30 = b31 = b32 = b40 = b41 = b42 = 0.0
+        a00 = a01 = a02 = a11 = a12 = a22 = 0.0
         w0, w1, w2, w3, w4 = W[c, 0], W[c, 1], W[c, 2], W[c, 3], W[c, 4]
         lo0, lo1, lo2, lo3, lo4 = w0, w1, w2, w3, w4
         hi0, hi1, hi2, hi3, hi4 = w0, w1, w2, w3, w4
-        for s in range(offsets[c], offsets[c + 1] + 4):
-            j, px, py, pz = _stencil_point(s, c, xc, xg, offsets, cells, cell_faces,
-                                           cell_neighbours, n_interior)
-            if j == skip:
-                continue
-            d0, d1, d2 = px - xc[c, 0], py - xc[c, 1], pz - xc[c, 2]
-            w = lsq_weight(d0, d1, d2)
-            if j >= 0:
+        x0, x1, x2 = xc[c, 0], xc[c, 1], xc[c, 2]
+        n_cells = offsets[c + 1] - offsets[c]
+        for e in range(n_cells + 4):
+            if e < n_cells:
+                j = cells[offsets[c] + e]
+                d0, d1, d2 = xc[j, 0] - x0, xc[j, 1] - x1, xc[j, 2] - x2
                 v0, v1, v2, v3, v4 = W[j, 0], W[j, 1], W[j, 2], W[j, 3], W[j, 4]
             else:
-                g = -1 - j
+                k = e - n_cells
+                if cell_neighbours[c, k] >= 0:
+                    continue
+                g = cell_faces[c, k] - n_interior
+                d0, d1, d2 = xg[g, 0] - x0, xg[g, 1] - x1, xg[g, 2] - x2
                 v0, v1, v2, v3, v4 = ghost[g, 0], ghost[g, 1], ghost[g, 2], ghost[g, 3], ghost[g, 4]
+            w = lsq_weight(d0, d1, d2)
             if with_bounds:
                 lo0, lo1, lo2, lo3, lo4 = min(lo0, v0), min(lo1, v1), min(lo2, v2), min(lo3, v3), min(lo4, v4)
                 hi0, hi1, hi2, hi3, hi4 = max(hi0, v0), max(hi1, v1), max(hi2, v2), max(hi3, v3), max(hi4, v4)
             e0, e1, e2, e3, e4 = v0 - w0, v1 - w1, v2 - w2, v3 - w3, v4 - w4
-            d0, d1, d2 = w * d0, w * d1, w * d2
-            b00 += e0 * d0
-            b01 += e0 * d1
-            b02 += e0 * d2
-            b10 += e1 * d0
-            b11 += e1 * d1
-            b12 += e1 * d2
-            b20 += e2 * d0
-            b21 += e2 * d1
-            b22 += e2 * d2
-            b30 += e3 * d0
-            b31 += e3 * d1
-            b32 += e3 * d2
-            b40 += e4 * d0
-            b41 += e4 * d1
-            b42 += e4 * d2
+            wd0, wd1, wd2 = w * d0, w * d1, w * d2
+            if new_geometry:
+                a00 += wd0 * d0
+                a01 += wd0 * d1
+                a02 += wd0 * d2
+                a11 += wd1 * d1
+                a12 += wd1 * d2
+                a22 += wd2 * d2
+            b00 += e0 * wd0
+            b01 += e0 * wd1
+            b02 += e0 * wd2
+            b10 += e1 * wd0
+            b11 += e1 * wd1
+            b12 += e1 * wd2
+            b20 += e2 * wd0
+            b21 += e2 * wd1
+            b22 += e2 * wd2
+            b30 += e3 * wd0
+            b31 += e3 * wd1
+            b32 += e3 * wd2
+            b40 += e4 * wd0
+            b41 += e4 * wd1
+            b42 += e4 * wd2
+        if new_geometry:
+            _store_inverse(inv, c, a00, a01, a02, a11, a12, a22)
         for x in range(3):
             i0, i1, i2 = inv[c, x, 0], inv[c, x, 1], inv[c, x, 2]
             grad[c, 0, x] = i0 * b00 + i1 * b01 + i2 * b02
@@ -162,6 +182,7 @@ class GradientStencil:
         self.name = stencil
         self.offsets, self.cells = cell_stencil(mesh, stencil)
         self._no_bounds = np.zeros((0, 5))
+        self._inverse = np.empty((mesh.n_cells, 3, 3))
         self.update_geometry(mesh)
 
     def __getstate__(self) -> dict:
@@ -174,12 +195,22 @@ class GradientStencil:
         self.__init__(state["mesh"], state["name"])
 
     def update_geometry(self, mesh: FVMesh) -> None:
-        """Recompute the geometry (after the nodes moved; same cells and connectivity)."""
+        """Take the geometry of `mesh` (the nodes moved; same cells and connectivity).
+        A^{-1} is made by the next gradients (in their pass over the stencil: on a moving
+        mesh every coupling step does this once) or when `inverse` is read."""
         self.mesh = mesh
         self.ghost_points = ghost_points(mesh)
-        self.inverse = _inverse_normal_matrices(mesh.cell_centroid, self.offsets, self.cells,
-                                                mesh.cell_faces, mesh.cell_neighbours,
-                                                mesh.n_interior, self.ghost_points)
+        self._inverse_current = False
+
+    @property
+    def inverse(self) -> np.ndarray:
+        """A^{-1} (M, 3, 3) of every cell's stencil on the current geometry."""
+        if not self._inverse_current:
+            m = self.mesh
+            _inverse_normal_matrices(m.cell_centroid, self.offsets, self.cells, m.cell_faces,
+                                     m.cell_neighbours, m.n_interior, self.ghost_points, self._inverse)
+            self._inverse_current = True
+        return self._inverse
 
     def gradients(self, W: np.ndarray, ghost: np.ndarray, grad: np.ndarray,
                   lo: np.ndarray | None = None, hi: np.ndarray | None = None) -> None:
@@ -190,5 +221,6 @@ class GradientStencil:
         if not with_bounds:
             lo = hi = self._no_bounds
         stencil_gradients(W, ghost, m.cell_centroid, self.ghost_points, self.offsets, self.cells,
-                          m.cell_faces, m.cell_neighbours, m.n_interior, self.inverse, grad,
-                          with_bounds, lo, hi)
+                          m.cell_faces, m.cell_neighbours, m.n_interior, self._inverse,
+                          not self._inverse_current, grad, with_bounds, lo, hi)
+        self._inverse_current = True

@@ -38,19 +38,39 @@ def tet_volumes(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
     return out
 
 
+@njit(cache=True)
+def _mean_ratio(nodes, tets, k, volume):
+    """Mean-ratio quality of tet k with |V| = volume."""
+    edges2 = 0.0
+    for i in range(4):
+        for j in range(i + 1, 4):
+            e0, e1, e2 = _edge(nodes, tets[k, i], tets[k, j])
+            edges2 += e0 * e0 + e1 * e1 + e2 * e2
+    return 12.0 * (3.0 * volume) ** (2.0 / 3.0) / edges2 if edges2 > 0.0 else 0.0
+
+
 @njit(cache=True, parallel=True)
 def tet_mean_ratio(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
     """Mean-ratio quality of every tetrahedron in [0, 1], 1 = regular, (M,)."""
     out = np.empty(tets.shape[0])
     for k in prange(tets.shape[0]):
         volume = abs(_six_volume(nodes, tets[k, 0], tets[k, 1], tets[k, 2], tets[k, 3])) / 6.0
-        edges2 = 0.0
-        for i in range(4):
-            for j in range(i + 1, 4):
-                e0, e1, e2 = _edge(nodes, tets[k, i], tets[k, j])
-                edges2 += e0 * e0 + e1 * e1 + e2 * e2
-        out[k] = 12.0 * (3.0 * volume) ** (2.0 / 3.0) / edges2 if edges2 > 0.0 else 0.0
+        out[k] = _mean_ratio(nodes, tets, k, volume)
     return out
+
+
+@njit(cache=True, parallel=True)
+def tet_health(nodes: np.ndarray, tets: np.ndarray) -> tuple[float, float, int]:
+    """(least mean ratio, least signed volume m³, tets with volume <= 0) in one pass and
+    no arrays: what the mesh-motion watch needs of every tet twice per coupling step;
+    the same values as the minima of tet_mean_ratio and tet_volumes."""
+    quality_min, volume_min, inverted = np.inf, np.inf, 0
+    for k in prange(tets.shape[0]):
+        volume = _six_volume(nodes, tets[k, 0], tets[k, 1], tets[k, 2], tets[k, 3]) / 6.0
+        quality_min = min(quality_min, _mean_ratio(nodes, tets, k, abs(volume)))
+        volume_min = min(volume_min, volume)
+        inverted += 1 if volume <= 0.0 else 0
+    return quality_min, volume_min, inverted
 
 
 def quality_summary(nodes: np.ndarray, tets: np.ndarray) -> dict:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import CfdInputError
-from ..mesh.quality import tet_mean_ratio, tet_volumes
+from ..mesh.quality import tet_health
 
 
 class Decision(enum.Enum):
@@ -67,12 +67,9 @@ class WatchReport:
 
 
 def mesh_health(nodes: np.ndarray, tets: np.ndarray) -> MeshHealth:
-    volume = tet_volumes(nodes, tets)
-    quality = tet_mean_ratio(nodes, tets)
-    inverted = volume <= 0.0
+    quality_min, volume_min, inverted = tet_health(nodes, tets)
     # An inverted tet has quality 0 for this purpose (the kernel uses |V|).
-    quality_min = 0.0 if inverted.any() else float(quality.min())
-    return MeshHealth(quality_min, float(volume.min()), int(inverted.sum()))
+    return MeshHealth(0.0 if inverted else float(quality_min), float(volume_min), int(inverted))
 
 
 class QualityWatch:

@@ -15,9 +15,10 @@ sub-iterations 1, 1 + k, 1 + 2k, ...; the others reuse them. The vertex-stencil
 gradients are about 60 % of a residual evaluation, and the sub-iterations converge to
 the same U^{n+1} (at a fixed point the lagged gradients are the current ones); the
 first sub-iteration always has fresh gradients of the predicted U.
-After the last update the residual is evaluated once more, with the gradients as they
-are (about 40 % of a sub-iteration): the face fluxes, hence the wall pressure and the
-loads, are then those of U^{n+1}, not of the state one update earlier.
+After the last update the boundary faces' fluxes are evaluated once more, with the
+gradients as they are (SpatialOperator.boundary_fluxes; the whole residual would cost
+about 40 % of a sub-iteration, for interior fluxes nobody reads): the wall pressure and
+the loads are then those of U^{n+1}, not of the state one update earlier.
 """
 
 from __future__ import annotations
@@ -130,8 +131,8 @@ class DualTimeStepper:
                 self.block(U, Rstar, op.spectral / s.dual_cfl + physical)
             else:
                 self.update(U, Rstar, op.spectral * (1.0 / s.dual_cfl + 0.5 * self.omega) + physical)
-        else:  # no break: U was updated after the last residual; face fluxes of U^{n+1}
-            op.residual(U, R, lagged_gradients=True)
+        else:  # no break: U was updated after the last residual; wall fluxes of U^{n+1}
+            op.boundary_fluxes(U)
         self.previous = Un
         self.time += self.dt
         return StepStats(subiterations=used, drop=drop)
