@@ -45,7 +45,8 @@ class Collector:
 
     def __init__(self) -> None:
         self.found = {"states": {}, "events": [], "clearance": {}, "done": {}, "count": 0,
-                      "compute_s": {}, "skipped": {}, "initial_s": {}, "sent_ns": [], "cfd_timing": {}}
+                      "compute_s": {}, "skipped": {}, "initial_s": {}, "sent_ns": [], "initial_sent_ns": [],
+                      "cfd_timing": {}}
         self._kind: dict[str, str | None] = {}  # key -> the first of KINDS it matches
 
     def kind_of(self, suffix: str) -> str | None:
@@ -83,6 +84,7 @@ def _count_done(found: dict, name: str, done: dict) -> None:
     found["done"].setdefault(name, set()).add(done["step"])
     if done["step"] < 0:
         found["initial_s"][name] = done["compute_s"]
+        found["initial_sent_ns"].append(done["sent_ns"])
     else:
         found["sent_ns"].append(done["sent_ns"])
 
@@ -96,7 +98,11 @@ def timing(found: dict) -> dict:
     out = {f"{name}_s": round(v, 3) for name, v in sorted(found["compute_s"].items())}
     sent = found["sent_ns"]
     if sent:
-        stepping = (max(sent) - min(sent)) / 1e9
+        # From the end of the initial stage (no step starts before every participant has
+        # finished it), so that the first step's own time counts; a recording without
+        # the initial stage's dones starts at the first step's.
+        start = max(found["initial_sent_ns"], default=min(sent))
+        stepping = (max(sent) - start) / 1e9
         in_steps = sum(found["compute_s"].values()) - sum(found["initial_s"].values())
         out.update(initial_stage_s=round(max(found["initial_s"].values(), default=0.0), 3),
                    stepping_s=round(stepping, 3), bus_s=round(max(stepping - in_steps, 0.0), 3))

@@ -192,3 +192,22 @@ def test_surface_field_integrates_to_the_published_loads(run, loads):
             published = loads[field["step"]][str(body)][0]
             np.testing.assert_allclose(whole, published, rtol=0.0, atol=1e-9 * np.linalg.norm(published),
                                        err_msg=f"{body} step {field['step']}")
+
+
+def test_stepping_time_counts_the_first_step():
+    """Reference: a hand-made ledger of done messages. Two participants finish the
+    initial stage at 10 s; steps 0 and 1 take 2 s (dynamics) + 3 s (cfd) each, one after
+    the other as the stages order them, with 0.5 s of bus between: the last done is sent
+    at 21 s. The stepping is 11 s (from the initial stage's end), in the steps 10 s, on
+    the bus 1 s; timed from the first step's done instead it would miss that step."""
+    from jettison import summary
+
+    collector = summary.Collector()
+    sent = {("dynamics", -1): 9.0, ("cfd", -1): 10.0, ("dynamics", 0): 12.0, ("cfd", 0): 15.5,
+            ("dynamics", 1): 17.5, ("cfd", 1): 21.0}
+    compute = {"dynamics": 2.0, "cfd": 3.0}
+    for (name, step), at in sent.items():
+        collector.add(f"participants/{name}/done",
+                      {"step": step, "compute_s": 1.0 if step < 0 else compute[name], "sent_ns": int(at * 1e9)})
+    t = summary.timing(collector.found)
+    assert t["stepping_s"] == pytest.approx(11.0) and t["bus_s"] == pytest.approx(1.0)
