@@ -207,7 +207,8 @@ def test_stepping_time_counts_the_first_step():
             ("dynamics", 1): 17.5, ("cfd", 1): 21.0}
     compute = {"dynamics": 2.0, "cfd": 3.0}
     for (name, step), at in sent.items():
+        seconds = 1.0 if step < 0 else compute[name]
         collector.add(f"participants/{name}/done",
-                      {"step": step, "compute_s": 1.0 if step < 0 else compute[name], "sent_ns": int(at * 1e9)})
+                      {"step": step, "compute_s": seconds, "sent_ns": int(at * 1e9)})
     t = summary.timing(collector.found)
     assert t["stepping_s"] == pytest.approx(11.0) and t["bus_s"] == pytest.approx(1.0)
