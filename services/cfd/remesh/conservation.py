@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .sums import ordered_sum
+
 
 def correct_totals(U: np.ndarray, volume: np.ndarray, totals_target: np.ndarray,
                    lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -31,17 +33,17 @@ def correct_totals(U: np.ndarray, volume: np.ndarray, totals_target: np.ndarray,
     U = U.copy()
     bounded = np.ones(U.shape[1], bool)
     for v in range(U.shape[1]):
-        defect = totals_target[v] - float(volume @ U[:, v])
+        defect = totals_target[v] - ordered_sum(volume * U[:, v])
         if defect == 0.0:
             continue
         gap = (hi[:, v] - U[:, v]) if defect > 0.0 else (U[:, v] - lo[:, v])
         room = volume * np.maximum(gap, 0.0)
-        total_room = float(room.sum())
+        total_room = ordered_sum(room)
         used = min(abs(defect), total_room)
         if total_room > 0.0:
             U[:, v] += np.sign(defect) * used * room / (total_room * volume)
         rest = defect - np.sign(defect) * used
         if rest != 0.0 and abs(rest) > 1e-15 * abs(defect):
             bounded[v] = False
-            U[:, v] += rest / volume.sum()
+            U[:, v] += rest / ordered_sum(volume)
     return U, bounded

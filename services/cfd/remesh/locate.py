@@ -17,14 +17,30 @@ import numpy as np
 from numba import njit, prange
 from scipy.spatial import cKDTree
 
+from ..gradients.least_squares import adjugate3
+
 INSIDE_TOLERANCE = 1e-10  # on barycentric coordinates
 MAX_WALK = 400
 
 
+@njit(cache=True, parallel=True)
 def inverse_jacobians(nodes: np.ndarray, tets: np.ndarray) -> np.ndarray:
-    p = nodes[tets]
-    jac = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]], axis=2)
-    return np.ascontiguousarray(np.linalg.inv(jac))
+    """J_c^{-1} (M, 3, 3), J_c = [x_1 - x_0, x_2 - x_0, x_3 - x_0], by the adjugate over
+    the determinant (6 V of a valid cell: never near zero relative to the cell's size);
+    in scalars, not by LAPACK, whose kernel and so whose last bits vary with the CPU
+    (remesh/sums.py says why that matters)."""
+    out = np.empty((tets.shape[0], 3, 3))
+    for c in prange(tets.shape[0]):
+        a, b, d, e = tets[c, 0], tets[c, 1], tets[c, 2], tets[c, 3]
+        c00, c01, c02, c10, c11, c12, c20, c21, c22, det = adjugate3(
+            nodes[b, 0] - nodes[a, 0], nodes[d, 0] - nodes[a, 0], nodes[e, 0] - nodes[a, 0],
+            nodes[b, 1] - nodes[a, 1], nodes[d, 1] - nodes[a, 1], nodes[e, 1] - nodes[a, 1],
+            nodes[b, 2] - nodes[a, 2], nodes[d, 2] - nodes[a, 2], nodes[e, 2] - nodes[a, 2])
+        r = 1.0 / det
+        out[c, 0, 0], out[c, 0, 1], out[c, 0, 2] = c00 * r, c01 * r, c02 * r
+        out[c, 1, 0], out[c, 1, 1], out[c, 1, 2] = c10 * r, c11 * r, c12 * r
+        out[c, 2, 0], out[c, 2, 1], out[c, 2, 2] = c20 * r, c21 * r, c22 * r
+    return out
 
 
 @njit(cache=True)

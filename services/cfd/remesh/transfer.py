@@ -31,6 +31,7 @@ from .conservation import correct_totals
 from .locate import PointLocator
 from .quadrature import quadrature_points
 from .reconstruct import evaluate_kernel, reconstruct
+from .sums import ordered_sum, weighted_totals
 
 VARIABLES = ("mass", "momentum_x", "momentum_y", "momentum_z", "energy")
 
@@ -95,16 +96,17 @@ def transfer_solution(old: FVMesh, U_old: np.ndarray, new: FVMesh, reconstructio
     U_new = np.einsum("q,mqv->mv", weights, values)
     lo = rec.lo[host].reshape(new.n_cells, nq, -1).min(axis=1)
     hi = rec.hi[host].reshape(new.n_cells, nq, -1).max(axis=1)
-    totals_old = old.cell_volume @ U_old
-    totals_interp = new.cell_volume @ U_new
+    totals_old = weighted_totals(old.cell_volume, U_old)
+    totals_interp = weighted_totals(new.cell_volume, U_new)
     added = None if old_domain is None else _added_totals(U_new, new, old_domain)
     bounded = np.ones(U_old.shape[1], bool)
     if conserve:
         target = totals_old if added is None else totals_old + added
         U_new, bounded = correct_totals(U_new, new.cell_volume, target, lo, hi)
     report = TransferReport(
-        totals_old=totals_old, totals_interpolated=totals_interp, totals_new=new.cell_volume @ U_new,
-        scale=np.maximum(old.cell_volume @ np.abs(U_old), 1e-300), bounded=bounded,
+        totals_old=totals_old, totals_interpolated=totals_interp,
+        totals_new=weighted_totals(new.cell_volume, U_new),
+        scale=np.maximum(weighted_totals(old.cell_volume, np.abs(U_old)), 1e-300), bounded=bounded,
         points_outside=int((~found).sum()), volume_old_m3=float(old.cell_volume.sum()),
         volume_new_m3=float(new.cell_volume.sum()), totals_added=added)
     return U_new, report
@@ -119,4 +121,4 @@ def _added_totals(U_new: np.ndarray, new: FVMesh, old_domain) -> np.ndarray:
         return np.zeros(U_new.shape[1])
     added_volume = float(np.prod(np.ptp(new.nodes, axis=0)) - np.prod(old_domain.upper - old_domain.lower))
     volume = new.cell_volume[reaching]
-    return added_volume * (volume @ U_new[reaching]) / volume.sum()
+    return added_volume * weighted_totals(volume, U_new[reaching]) / ordered_sum(volume)
