@@ -57,7 +57,8 @@ class RigidMotion:
         # R r row by row in elementwise products, not `r @ R.T`: BLAS's kernel, and so the
         # last bits of every node's position, would vary with the CPU (remesh/sums.py).
         R = self.rotation
-        rotated = np.stack([r[:, 0] * R[x, 0] + r[:, 1] * R[x, 1] + r[:, 2] * R[x, 2] for x in range(3)], axis=1)
+        rotated = np.stack([r[:, 0] * R[x, 0] + r[:, 1] * R[x, 1] + r[:, 2] * R[x, 2]
+                            for x in range(3)], axis=1)
         return (rotated - r) + (self.cm_world - self.cm_reference_world)
 
 
