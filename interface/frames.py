@@ -20,10 +20,12 @@ import math
 
 import numpy as np
 
+from .products import mat_t_mat, mat_t_vec, norm
+
 
 def quat_to_matrix(q_wxyz: np.ndarray) -> np.ndarray:
     """Rotation matrix R (body -> world) of a unit quaternion (w, x, y, z)."""
-    w, x, y, z = np.asarray(q_wxyz, dtype=float) / np.linalg.norm(q_wxyz)
+    w, x, y, z = np.asarray(q_wxyz, dtype=float) / norm(q_wxyz)
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
@@ -47,7 +49,7 @@ def matrix_to_quat(rotation: np.ndarray) -> np.ndarray:
         raise ValueError(f"not a rotation matrix (determinant <= 0): {m.tolist()}")
     if not _orthogonal(rows):
         u, _, vt = np.linalg.svd(m)
-        rows = (u @ vt).tolist()
+        rows = (u @ vt).tolist()  # as scipy does (LAPACK's SVD is machine-dependent anyway)
     q = _markley(rows)  # (x, y, z, w)
     norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
     x, y, z, w = (c / norm for c in q)
@@ -108,8 +110,8 @@ def relative_motion(ref: dict, body: dict) -> dict:
     r_body = quat_to_matrix(body["orientation_wxyz"])
     offset = body["position_world"] - ref["position_world"]
     v_rel = _velocity_seen_world(ref, body, offset)
-    return {"position": r_ref.T @ offset, "velocity": r_ref.T @ v_rel,
-            "yaw_deg": yaw_deg(r_ref.T @ r_body)}
+    return {"position": mat_t_vec(r_ref, offset), "velocity": mat_t_vec(r_ref, v_rel),
+            "yaw_deg": yaw_deg(mat_t_mat(r_ref, r_body))}
 
 
 def relative_acceleration(ref: dict, body: dict) -> np.ndarray:
@@ -122,4 +124,4 @@ def relative_acceleration(ref: dict, body: dict) -> np.ndarray:
     v_seen = _velocity_seen_world(ref, body, r)
     a = (body["acceleration_world"] - ref["acceleration_world"] - np.cross(alpha, r)
          - 2.0 * np.cross(omega, v_seen) - np.cross(omega, np.cross(omega, r)))
-    return rotation.T @ a
+    return mat_t_vec(rotation, a)

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 import dartpy as dart
 import numpy as np
 
+from jettison.interface.products import mat_t_mat, mat_t_vec, norm
+
 from .release import Release, make_release
 from .world import Body
 
@@ -29,10 +31,10 @@ def _constraint(kind: str, body0: Body, body1: Body, point: np.ndarray, axis_wor
     if kind == "weld":
         return dart.constraint.WeldJointConstraint(*nodes)
     if kind == "revolute":
-        axis = np.asarray(axis_world, dtype=float) / np.linalg.norm(axis_world)
+        axis = np.asarray(axis_world, dtype=float) / norm(axis_world)
         if len(moving) == 1:
             return dart.constraint.RevoluteJointConstraint(nodes[0], point, axis)
-        axes = [b.rotation_world().T @ axis for b in moving]
+        axes = [mat_t_vec(b.rotation_world(), axis) for b in moving]
         return dart.constraint.RevoluteJointConstraint(*nodes, point, *axes)
     raise ValueError(f"joint kind = {kind!r}: unknown (known: spherical, weld, revolute)")
 
@@ -75,7 +77,7 @@ def build_joints(scenario: dict, bodies: dict[str, Body],
         constraint = _constraint(table["kind"], body0, body1, point, table["axis_world"])
         if constraint is not None:
             world.getConstraintSolver().addConstraint(constraint)
-        relative = body1.rotation_world().T @ body0.rotation_world()
+        relative = mat_t_mat(body1.rotation_world(), body0.rotation_world())
         joints[name] = Joint(name, table["kind"], body0, body1, point,
                              make_release(table["release"]), constraint, relative,
                              body0.offset_body_of(point))

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from jettison.interface.products import mat_mat, mat_vec
+
 from .min_norm import min_norm_lstsq
 from .world import cross
 
@@ -34,9 +36,9 @@ def constraint_wrench(body, gravity: np.ndarray, applied: tuple[np.ndarray, np.n
     v0, w0 = before
     v1, w1 = body.velocity_world(), body.angular_velocity_world()
     rotation = body.rotation_world()
-    inertia_world = rotation @ body.inertia_body @ rotation.T
+    inertia_world = mat_mat(mat_mat(rotation, body.inertia_body), rotation.T)
     force = body.mass * (v1 - v0) / h - body.mass * gravity - applied[0]
-    moment = (inertia_world @ ((w1 - w0) / h) + cross(w1, inertia_world @ w1)
+    moment = (mat_vec(inertia_world, (w1 - w0) / h) + cross(w1, mat_vec(inertia_world, w1))
               - applied[1])
     return force, moment
 

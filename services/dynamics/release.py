@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from jettison.interface.products import dot3, mat_t_mat, norm
+
 
 class Release:
     """A release condition; `name` is the scenario's `release.kind`."""
@@ -76,7 +78,7 @@ def twist_angle(rotation: np.ndarray, axis: np.ndarray) -> float:
     """
     d = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
                   rotation[1, 0] - rotation[0, 1]])
-    return 2.0 * float(np.arctan2(d @ axis, 1.0 + np.trace(rotation)))
+    return 2.0 * float(np.arctan2(dot3(d, axis), 1.0 + np.trace(rotation)))
 
 
 class RelativeAngleRelease(Release):
@@ -88,12 +90,12 @@ class RelativeAngleRelease(Release):
 
     def __init__(self, table: dict):
         axis = np.asarray(table["axis"], dtype=float)
-        self.axis = axis / np.linalg.norm(axis)
+        self.axis = axis / norm(axis)
         self.angle = np.radians(float(table["angle_deg"]))
 
     def margin(self, joint):
         r0, r1 = joint.body0.rotation_world(), joint.body1.rotation_world()
-        relative = joint.initial_relative_rotation.T @ (r1.T @ r0)
+        relative = mat_t_mat(joint.initial_relative_rotation, mat_t_mat(r1, r0))
         return abs(twist_angle(relative, self.axis)) - self.angle
 
 
@@ -107,7 +109,7 @@ class ReactionForceRelease(Release):
         self.force = float(table["force"])
 
     def margin(self, joint):
-        return float(np.linalg.norm(joint.reaction_force_world)) - self.force
+        return norm(joint.reaction_force_world) - self.force
 
 
 VARIANTS = {cls.name: cls for cls in

@@ -35,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from jettison.interface.frames import matrix_to_quat
+from jettison.interface.products import mat_t_vec
 
 from . import events as ev
 from .contact import ContactTracker
@@ -171,7 +172,7 @@ def _body_state(body, acc: np.ndarray, alpha: np.ndarray, lag: float) -> BodySta
     velocity = body.velocity_world() + lag * acc
     omega = body.angular_velocity_world() + lag * alpha
     return BodyState(body.position_world(), matrix_to_quat(rotation), velocity, omega,
-                     rotation.T @ omega, acc, alpha)
+                     mat_t_vec(rotation, omega), acc, alpha)
 
 
 def run_to_end(solver: DynamicsSolver, scenario: dict,

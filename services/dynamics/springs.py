@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jettison.interface.products import dot3, mat_vec
+
 from .world import cross
 
 INACTIVE, ACTIVE, DETACHED = "inactive", "active", "detached"
@@ -63,13 +65,14 @@ class Spring:
 
     def _geometry_now(self, a, p) -> tuple:
         # Body.point_world and point_velocity_world, each lever arm R offset computed once.
-        arm_a, arm_p = a.rotation_world() @ self.anchor_body, p.rotation_world() @ self.point_body
+        arm_a = mat_vec(a.rotation_world(), self.anchor_body)
+        arm_p = mat_vec(p.rotation_world(), self.point_body)
         anchor, point = a.position_world() + arm_a, p.position_world() + arm_p
         gap = point - anchor
-        r = math.sqrt(gap.dot(gap))  # np.linalg.norm(gap), as numpy computes it
+        r = math.sqrt(dot3(gap, gap))
         velocity_p = p.velocity_world() + cross(p.angular_velocity_world(), arm_p)
         velocity_a = a.velocity_world() + cross(a.angular_velocity_world(), arm_a)
-        rate = float(gap @ (velocity_p - velocity_a) / r)
+        rate = dot3(gap, velocity_p - velocity_a) / r
         return anchor, point, r - self.free_length, rate, gap, r
 
     def force(self, extension: float, rate: float) -> float:

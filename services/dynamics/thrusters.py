@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jettison.interface.products import mat_vec, norm
+
 
 @dataclass
 class Thruster:
@@ -38,7 +40,7 @@ class Thruster:
         if thrust == 0.0:
             return []
         body = bodies[self.body]
-        force = thrust * (body.rotation_world() @ self.direction_body)
+        force = thrust * mat_vec(body.rotation_world(), self.direction_body)
         return [(self.body, force, body.point_world(self.point_body))]
 
 
@@ -49,5 +51,5 @@ def build_thrusters(scenario: dict, bodies) -> dict[str, Thruster]:
         direction = np.asarray(t["direction_body"], dtype=float)
         thrusters[name] = Thruster(
             name, t["body"], bodies[t["body"]].offset_body_of(t["point_world"]),
-            direction / np.linalg.norm(direction), table[:, 0], table[:, 1], t["ignite_on"])
+            direction / norm(direction), table[:, 0], table[:, 1], t["ignite_on"])
     return thrusters

@@ -15,6 +15,7 @@ import dartpy as dart
 import numpy as np
 
 from jettison.interface.frames import quat_to_matrix
+from jettison.interface.products import mat_t_vec, mat_vec
 
 from .settings import DynamicsSettings
 
@@ -78,16 +79,16 @@ class Body:
 
     def point_world(self, offset_body: np.ndarray) -> np.ndarray:
         """World position of a point fixed on the body (offset from the CM, body axes)."""
-        return self.position_world() + self.rotation_world() @ offset_body
+        return self.position_world() + mat_vec(self.rotation_world(), offset_body)
 
     def point_velocity_world(self, offset_body: np.ndarray) -> np.ndarray:
         """v_P = v_cm + omega x (R offset)."""
-        arm = self.rotation_world() @ offset_body
+        arm = mat_vec(self.rotation_world(), offset_body)
         return self.velocity_world() + cross(self.angular_velocity_world(), arm)
 
     def offset_body_of(self, point_world: np.ndarray) -> np.ndarray:
         """Body-frame offset from the CM of a world point at the current pose."""
-        return self.rotation_world().T @ (np.asarray(point_world, float) - self.position_world())
+        return mat_t_vec(self.rotation_world(), np.asarray(point_world, float) - self.position_world())
 
 
 def _isometry(position: np.ndarray, rotation: np.ndarray) -> dart.math.Isometry3:
@@ -111,7 +112,7 @@ def _build_body(name: str, table: dict) -> Body:
         joint.setTransform(_isometry(position, rotation))
         # FreeJoint velocities: the world-frame twist of the CM, given here in world.
         joint.setLinearVelocity(np.asarray(table["velocity_world"], dtype=float))
-        joint.setAngularVelocity(rotation @ np.asarray(table["angular_velocity_body"], float))
+        joint.setAngularVelocity(mat_vec(rotation, table["angular_velocity_body"]))
     node.setName(name)
     node.setInertia(dart.dynamics.Inertia(mass, np.zeros(3), inertia))
     return Body(name, mass, inertia, bool(table["fixed"]), skeleton, node)

@@ -1,4 +1,4 @@
-"""A remesh transfer gives the same bits whatever BLAS does.
+"""A remesh transfer, the mesh motion and the dynamics give the same bits whatever BLAS does.
 
 numpy's matrix products go to OpenBLAS, which picks its kernel for the CPU at run time
 and splits the work among its threads; the transfer's totals and the point location's
@@ -6,7 +6,9 @@ inverses made that way differed in the last bits between OPENBLAS_NUM_THREADS = 
 the default, and between CPU kernels, and the remesh scatter carries such bits to
 0.1-0.7 % of the answer at 1.1 s (docs/verification.md). Reference: the same transfer
 in fresh interpreters under other BLAS settings (OPENBLAS_CORETYPE stands in for
-another CPU), to the bit. On this 24k-cell box the old products differed in both.
+another CPU), to the bit. On this 24k-cell box the old products differed in both, and
+the no-air standard case's states differed from 6 ms on under the other kernel (the
+dynamics' frames, springs and releases took numpy's products; interface/products.py).
 """
 
 from __future__ import annotations
@@ -16,6 +18,9 @@ import subprocess
 import sys
 
 import numpy as np
+
+from jettison.interface.mcap_reader import read_messages
+from jettison.scenario import builtin_scenario_path
 
 SCRIPT = """
 import sys
@@ -48,3 +53,24 @@ def test_transfer_and_node_motion_do_not_depend_on_blas(tmp_path):
     default = _run(tmp_path, "default")
     np.testing.assert_array_equal(_run(tmp_path, "one_thread", OPENBLAS_NUM_THREADS="1"), default)
     np.testing.assert_array_equal(_run(tmp_path, "other_kernel", OPENBLAS_CORETYPE="Sandybridge"), default)
+
+
+def _no_air_states(tmp_path, name: str, **blas) -> list:
+    out = tmp_path / name
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OPENBLAS_", "OMP_"))}
+    subprocess.run([sys.executable, "-m", "jettison", "run", str(builtin_scenario_path("standard")),
+                    "--no-aero", "--in-process", "--out", str(out)],
+                   env={**env, **blas}, check=True, timeout=300, capture_output=True)
+    # Everything but the run's identity and clock, numbers as their bytes.
+    return [(r.suffix, sorted((k, np.asarray(v).tobytes()) for k, v in r.message.items()
+                              if k not in ("run_id", "sender", "sent_ns")))
+            for r in read_messages(out / "run.mcap", ["state/*"])]
+
+
+def test_the_dynamics_does_not_depend_on_blas(tmp_path):
+    """The no-air standard case (1101 states of each body): every state message the same
+    bytes under another BLAS kernel and one BLAS thread."""
+    default = _no_air_states(tmp_path, "default")
+    assert len(default) == 3 * 1101
+    assert _no_air_states(tmp_path, "other_kernel", OPENBLAS_CORETYPE="Sandybridge") == default
+    assert _no_air_states(tmp_path, "one_thread", OPENBLAS_NUM_THREADS="1") == default
