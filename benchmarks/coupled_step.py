@@ -81,7 +81,7 @@ def main() -> None:
         numba.set_num_threads(threads)
         for step in steps.values():
             step()  # compiles, and puts each on its own step history
-        best = {label: min(step() for _ in range(1)) for label, step in steps.items()}
+        best = {label: step() for label, step in steps.items()}
         for _ in range(args.rounds - 1):
             for label, step in steps.items():
                 best[label] = min(best[label], step())

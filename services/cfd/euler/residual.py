@@ -186,9 +186,7 @@ class SpatialOperator:
         gradient_every); the fixed point R(U) = 0 is the same."""
         m = self.mesh
         order = self.order if order is None else order
-        conservative_to_primitive(U, self.gamma, self.W)
-        boundary_ghosts(self.W, m.face_owner, m.face_normal, m.face_kind, self.face_vgn,
-                        m.n_interior, self.winf, self.gamma, self.ghost)
+        self._primitives_and_ghosts(U)
         if order == 2 and not lagged_gradients:
             if freeze_limiter:
                 self.stencil.gradients(self.W, self.ghost, self.grad)
@@ -196,10 +194,7 @@ class SpatialOperator:
                 self.stencil.gradients(self.W, self.ghost, self.grad, self.lo, self.hi)
                 cell_limiter(self.limiter_id, self.W, self.lo, self.hi, self.grad, m.cell_faces,
                              m.cell_centroid, m.face_centroid, self.eps2_cell, self.scale2, self.phi)
-        face_fluxes(self.flux_id, order, self.W, self.grad, self.phi, self.ghost,
-                    m.cell_centroid, m.face_owner, m.face_neighbour, m.face_normal, m.face_area,
-                    m.face_centroid, m.face_kind, self.face_vgn, m.n_interior, self.winf,
-                    self.gamma, self.face_flux, self.face_lambda)
+        self._face_fluxes(order, 0)
         gather_residual(self.face_flux, self.face_lambda, m.face_area, m.cell_faces,
                         m.cell_face_sign, R, self.spectral)
 
@@ -209,11 +204,18 @@ class SpatialOperator:
         bits as a residual evaluation with lagged gradients would give them, at a few
         percent of its cost (time/dual.py, after a step's last update). The interior
         faces keep the fluxes of that last evaluation; R and spectral are not made."""
+        self._primitives_and_ghosts(U)
+        self._face_fluxes(self.order, self.mesh.n_interior)
+
+    def _primitives_and_ghosts(self, U: np.ndarray) -> None:
         m = self.mesh
         conservative_to_primitive(U, self.gamma, self.W)
         boundary_ghosts(self.W, m.face_owner, m.face_normal, m.face_kind, self.face_vgn,
                         m.n_interior, self.winf, self.gamma, self.ghost)
-        face_fluxes(self.flux_id, self.order, self.W, self.grad, self.phi, self.ghost,
+
+    def _face_fluxes(self, order: int, first_face: int) -> None:
+        m = self.mesh
+        face_fluxes(self.flux_id, order, self.W, self.grad, self.phi, self.ghost,
                     m.cell_centroid, m.face_owner, m.face_neighbour, m.face_normal, m.face_area,
                     m.face_centroid, m.face_kind, self.face_vgn, m.n_interior, self.winf,
-                    self.gamma, self.face_flux, self.face_lambda, m.n_interior)
+                    self.gamma, self.face_flux, self.face_lambda, first_face)

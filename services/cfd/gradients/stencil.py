@@ -108,10 +108,8 @@ def stencil_gradients(W, ghost, xc, xg, offsets, cells, cell_faces, cell_neighbo
     pass over the neighbours (gather, race-free; scalar accumulators: no allocation in
     the parallel loop). With new_geometry, A_c is accumulated in that pass too and
     A_c^{-1} stored in inv (the same sums, in the same order, as
-    _inverse_normal_matrices: the same bits); otherwise inv is read.
-
-    The stencil's cells come first, then the cell's own ghosts (_stencil_point's order).
-    """
+    _inverse_normal_matrices: the same bits); otherwise inv is read."""
+    skip = -1 - xg.shape[0]
     for c in prange(W.shape[0]):
         b00 = b01 = b02 = b10 = b11 = b12 = b20 = b21 = b22 = 0.0
         b30 = b31 = b32 = b40 = b41 = b42 = 0.0
@@ -119,19 +117,16 @@ def stencil_gradients(W, ghost, xc, xg, offsets, cells, cell_faces, cell_neighbo
         w0, w1, w2, w3, w4 = W[c, 0], W[c, 1], W[c, 2], W[c, 3], W[c, 4]
         lo0, lo1, lo2, lo3, lo4 = w0, w1, w2, w3, w4
         hi0, hi1, hi2, hi3, hi4 = w0, w1, w2, w3, w4
-        x0, x1, x2 = xc[c, 0], xc[c, 1], xc[c, 2]
-        n_cells = offsets[c + 1] - offsets[c]
-        for e in range(n_cells + 4):
-            if e < n_cells:
-                j = cells[offsets[c] + e]
-                d0, d1, d2 = xc[j, 0] - x0, xc[j, 1] - x1, xc[j, 2] - x2
+        for s in range(offsets[c], offsets[c + 1] + 4):
+            j, px, py, pz = _stencil_point(s, c, xc, xg, offsets, cells, cell_faces,
+                                           cell_neighbours, n_interior)
+            if j == skip:
+                continue
+            d0, d1, d2 = px - xc[c, 0], py - xc[c, 1], pz - xc[c, 2]
+            if j >= 0:
                 v0, v1, v2, v3, v4 = W[j, 0], W[j, 1], W[j, 2], W[j, 3], W[j, 4]
             else:
-                k = e - n_cells
-                if cell_neighbours[c, k] >= 0:
-                    continue
-                g = cell_faces[c, k] - n_interior
-                d0, d1, d2 = xg[g, 0] - x0, xg[g, 1] - x1, xg[g, 2] - x2
+                g = -1 - j
                 v0, v1, v2, v3, v4 = ghost[g, 0], ghost[g, 1], ghost[g, 2], ghost[g, 3], ghost[g, 4]
             w = lsq_weight(d0, d1, d2)
             if with_bounds:

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from jettison.interface.products import mat_mat
+
 from ..errors import CfdInputError
 from ..mesh.bodies import quaternion_to_matrix
 
@@ -44,7 +46,7 @@ class RigidMotion:
         (c0, q0), (c1, q1) = reference_pose, current_pose
         r0, r1 = quaternion_to_matrix(q0), quaternion_to_matrix(q1)
         # An unchanged orientation gives exactly no rotation (r1 r0^T is I only to round-off).
-        rotation = np.eye(3) if np.array_equal(np.asarray(q0), np.asarray(q1)) else _times_transpose(r1, r0)
+        rotation = np.eye(3) if np.array_equal(np.asarray(q0), np.asarray(q1)) else mat_mat(r1, r0.T)
         return cls(rotation, np.asarray(c0, float), np.asarray(c1, float))
 
     def apply(self, points_world: np.ndarray) -> np.ndarray:
@@ -55,14 +57,9 @@ class RigidMotion:
         """T(x) - x = (R - I)(x - c_ref) + (c_now - c_ref): exactly 0 for an unchanged pose."""
         r = points_world - self.cm_reference_world
         # R r row by row in elementwise products, not `r @ R.T`: BLAS's kernel, and so the
-        # last bits of every node's position, would vary with the CPU (remesh/sums.py).
+        # last bits of every node's position, would vary with the CPU (interface/products.py).
         R = self.rotation
         rotated = np.stack([r[:, 0] * R[x, 0] + r[:, 1] * R[x, 1] + r[:, 2] * R[x, 2]
                             for x in range(3)], axis=1)
         return (rotated - r) + (self.cm_world - self.cm_reference_world)
 
-
-def _times_transpose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a b^T of two 3x3 matrices, each entry summed in a fixed order (not by BLAS)."""
-    return np.array([[a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2] for j in range(3)]
-                     for i in range(3)])

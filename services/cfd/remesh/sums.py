@@ -30,17 +30,6 @@ def ordered_sum(x: np.ndarray) -> float:
     return total
 
 
-@njit(cache=True)
 def weighted_totals(volume: np.ndarray, U: np.ndarray) -> np.ndarray:
-    """sum_c volume[c] U[c, :] (nv,), each variable in the fixed order above."""
-    n, nv = U.shape
-    out = np.zeros(nv)
-    for v in range(nv):
-        total = 0.0
-        for start in range(0, n, BLOCK):
-            part = 0.0
-            for c in range(start, min(start + BLOCK, n)):
-                part += volume[c] * U[c, v]
-            total += part
-        out[v] = total
-    return out
+    """sum_c volume[c] U[c, :] (nv,), each variable's products summed by ordered_sum."""
+    return np.array([ordered_sum(volume * U[:, v]) for v in range(U.shape[1])])
