@@ -9,11 +9,11 @@ docs/numerics.md); memory per cell (tracemalloc peak of the solver's
 arrays, the mesh included); and iterations and wall time to drop the density residual
 by 6 orders (or as far as it gets within the iteration cap). Then a coupled step's
 CFD kernels (benchmarks/cfd_scaling.py) on 1 thread and on every thread, sequential
-sweeps (the baseline) and in sweep blocks: the speed-up from threads; and the same step
+sweeps (the baseline) and in the scenario's sweep blocks: the speed-up from threads; and the same step
 per cell on the other presets (--scaling-presets), to see whether the cost grows
 linearly with the mesh. Last line: one JSON object.
 
-    .venv/bin/python benchmarks/cfd.py [--preset coarse] [--iterations 1500] [--blocks 8]
+    .venv/bin/python benchmarks/cfd.py [--preset coarse] [--iterations 1500] [--blocks B]
         [--scaling-presets draft,medium]
 """
 
@@ -51,17 +51,20 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--preset", default="coarse")
     parser.add_argument("--iterations", type=int, default=2500)
-    parser.add_argument("--blocks", type=int, default=8, help="sweep blocks to compare with 1")
+    parser.add_argument("--blocks", type=int, default=None,
+                        help="sweep blocks to compare with 1 (default: config/standard.toml's)")
     parser.add_argument("--scaling-presets", default="draft,medium",
                         help="presets whose coupled step is timed per cell beside --preset's")
     args = parser.parse_args()
     scenario = load_scenario(builtin_scenario_path("standard"))
     settings = CfdSettings.from_scenario(scenario)
-    steady = dataclasses.replace(settings.steady, iterations=args.iterations, report_every=50)
+    args.blocks = args.blocks or settings.steady.sweep_blocks
+    steady = dataclasses.replace(settings.steady, iterations=args.iterations, report_every=50,
+                                 sweep_blocks=args.blocks)
     raw = generate_mesh(scenario, args.preset)
     tracemalloc.start()
     fs = free_stream_from_flow(scenario["flow"])
-    mesh = build_fv_mesh(raw, order_along=fs.velocity_world)
+    mesh = build_fv_mesh(raw, order_along=fs.velocity_world, sweep_blocks=args.blocks)
     op = SpatialOperator(mesh, fs, settings.operator)
     solver = SteadySolver(op, steady)
     U = np.tile(fs.conservative(), (mesh.n_cells, 1))

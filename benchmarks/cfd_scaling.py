@@ -4,10 +4,10 @@ A coupled step is, per physical step, the operator's move onto the step's geomet
 (least-squares weights, limiter scales) and the dual-time sub-iterations (residuals,
 the implicit sweeps, the relaxed update): `step_ms` times exactly that, on the mesh at
 rest (a step of DualTimeStepper plus SpatialOperator.move_to), from a partly converged
-t0 flow. Measured on 1 thread and on every thread, with the sequential sweeps
-(sweep_blocks = 1, the baseline) and with sweep blocks on the same mesh numbered in
-blocks (as the solver numbers it then), so that the speed-up from threads and the
-blocks' share of it come from one run.
+t0 flow. Measured on 1 thread and on every thread, with sweep blocks on the mesh
+numbered in blocks (as the solver numbers it then) and with the sequential sweeps
+(sweep_blocks = 1, the baseline) on the same mesh numbered streamwise, so that the
+speed-up from threads and the blocks' share of it come from one run.
 """
 
 from __future__ import annotations
@@ -68,13 +68,15 @@ def renumbered(U: np.ndarray, source, target) -> np.ndarray:
 
 
 def scaling(raw, op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, blocks: int) -> dict:
-    """step_ms on 1 and on all threads, sequential sweeps on op's mesh and `blocks` blocks
-    on the same RawMesh numbered in blocks (as the solver numbers it, mesh/cell_order.py),
-    from the same flow; restores the thread count."""
+    """step_ms on 1 and on all threads: `blocks` sweep blocks on op's mesh (numbered in
+    those blocks, as the solver numbers it, mesh/cell_order.py) and the sequential sweeps
+    (the baseline) on the same RawMesh numbered streamwise, from the same flow; restores
+    the thread count."""
     most = numba.config.NUMBA_NUM_THREADS
-    blocked = build_fv_mesh(raw, order_along=op.free_stream.velocity_world, sweep_blocks=blocks)
-    blocked_op = SpatialOperator(blocked, op.free_stream, settings.operator)
-    cases = (("sequential", 1, op, U0), ("blocks", blocks, blocked_op, renumbered(U0, op.mesh, blocked)))
+    streamwise = build_fv_mesh(raw, order_along=op.free_stream.velocity_world, sweep_blocks=1)
+    sequential_op = SpatialOperator(streamwise, op.free_stream, settings.operator)
+    cases = (("sequential", 1, sequential_op, renumbered(U0, op.mesh, streamwise)),
+             ("blocks", blocks, op, U0))
     before = numba.get_num_threads()
     try:
         table = {f"{label}_{n}_threads": step_ms(on, settings, U, n, b)

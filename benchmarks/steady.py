@@ -100,7 +100,8 @@ def main() -> None:
     scenario = load_scenario(builtin_scenario_path("standard"))
     settings = CfdSettings.from_scenario(scenario)
     fs = free_stream_from_flow(scenario["flow"])
-    mesh = build_fv_mesh(generate_mesh(scenario, args.preset), order_along=fs.velocity_world)
+    mesh = build_fv_mesh(generate_mesh(scenario, args.preset), order_along=fs.velocity_world,
+                         sweep_blocks=settings.steady.sweep_blocks)
     print(f"preset {args.preset}  cells {mesh.n_cells}  threads {numba.get_num_threads()}  "
           f"cores {os.cpu_count()}", flush=True)
     points = body_moment_points(scenario, mesh)

@@ -162,3 +162,33 @@ def test_the_mesh_numbers_its_cells_in_the_sweep_order():
         x = blocked.cell_centroid[blocks.block_of == b] @ direction
         assert np.all(np.diff(x) >= 0.0)  # upstream first inside each
     assert np.array_equal(blocks.order, np.arange(blocked.n_cells))
+
+
+def test_the_standard_cases_two_blocks_are_its_mirror_halves():
+    """config/standard.toml sweeps in two blocks so that two threads share the sweeps;
+    on its mirrored mesh (meshed on y >= 0, then mirrored) the cut falls on the mirror
+    plane: one block is y < 0, the other y > 0, and the k-th cell of one block's sweep
+    is the mirror image of the other's k-th, so the two sweeps are mirror images."""
+    from scipy.spatial import cKDTree
+
+    from jettison.scenario import builtin_scenario_path, load_scenario
+    from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
+    from jettison.services.cfd.mesh.generate import generate_mesh
+    from jettison.services.cfd.settings import CfdSettings
+
+    scenario = load_scenario(builtin_scenario_path("standard"))
+    blocks_asked = CfdSettings.from_scenario(scenario).steady.sweep_blocks
+    assert blocks_asked == 2
+    direction = free_stream_from_flow(scenario["flow"]).velocity_world
+    mesh = build_fv_mesh(generate_mesh(scenario, "draft"), order_along=direction, sweep_blocks=blocks_asked)
+    blocks = sweep_blocks(mesh.cell_centroid, direction, blocks_asked)
+    y = mesh.cell_centroid[:, 1]
+    sides = [np.sign(y[blocks.block_of == b]) for b in range(2)]
+    assert {float(sides[0][0]), float(sides[1][0])} == {-1.0, 1.0}
+    assert all(np.all(s == s[0]) for s in sides)
+    distance, mirror = cKDTree(mesh.cell_centroid).query(mesh.cell_centroid * [1.0, -1.0, 1.0])
+    assert distance.max() < 1e-9
+    place = np.empty(mesh.n_cells, np.int64)
+    place[blocks.order] = np.arange(mesh.n_cells)
+    first = blocks.order[:blocks.start[1]]
+    assert np.array_equal(place[mirror[first]] - blocks.start[1], np.arange(first.size))

@@ -72,8 +72,10 @@ def t0_mesh(run):
     from jettison.services.cfd.settings import CfdSettings
 
     _, scenario = run
-    preset = CfdSettings.from_scenario(scenario).mesh.preset
-    return MovingMesh(lambda p, box: generate_mesh(scenario, preset, p, box), initial_poses(scenario))
+    settings = CfdSettings.from_scenario(scenario)
+    preset = settings.mesh.preset
+    return MovingMesh(lambda p, box: generate_mesh(scenario, preset, p, box), initial_poses(scenario),
+                      sweep_blocks=settings.steady.sweep_blocks)  # the cells numbered as the CFD numbers them
 
 
 def _free_stream(flow: dict) -> tuple[float, np.ndarray, float]:
