@@ -43,3 +43,26 @@ def test_a_manufactured_series_gives_its_order_and_limit(p):
 
 def test_equal_values_observe_no_order():
     assert three_mesh((1.0, 1.0, 1.2), (8, 4, 2)) is None
+
+
+def test_the_scatter_range_bounds_every_perturbation_inside_it():
+    """A manufactured p = 2 series: with no scatter the range is the order itself; with
+    0.2 % scatter, every one of 2000 random perturbations inside the box (a second,
+    brute-force evaluation) gives an order and GCI within the corners' range."""
+    import numpy as np
+
+    from jettison.verification.gci import scatter_range
+
+    cells = (302_000, 131_000, 31_900)
+    h = [n ** (-1 / 3) for n in cells]
+    values = tuple(3.0 + 0.4 * (x / h[0]) ** 2 for x in h)
+    exact = scatter_range(values, cells, 0.0)
+    assert exact["order"] == pytest.approx([2.0, 2.0], rel=1e-9)
+    bounds = scatter_range(values, cells, 2e-3)
+    rng = np.random.default_rng(3)
+    for _ in range(2000):
+        moved = tuple(v * (1.0 + 2e-3 * u) for v, u in zip(values, rng.uniform(-1, 1, 3), strict=True))
+        study = three_mesh(moved, cells)
+        assert bounds["order"][0] - 1e-9 <= study.order <= bounds["order"][1] + 1e-9
+        assert bounds["gci_fine"][0] - 1e-12 <= study.gci_fine <= bounds["gci_fine"][1] + 1e-12
+    assert bounds["order"][0] < 2.0 < bounds["order"][1]

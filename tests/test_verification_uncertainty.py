@@ -70,5 +70,17 @@ def test_a_run_recorded_before_a_key_existed_has_the_setup_of_its_default():
     setup as today's with the default, and not the same as one with another value."""
     older = copy.deepcopy(STANDARD)
     del older["cfd"]["sweep_blocks"]
-    assert fingerprint(older) == fingerprint(STANDARD)
-    assert fingerprint(with_changes(cfd={"sweep_blocks": 8})) != fingerprint(STANDARD)
+    assert fingerprint(older) == fingerprint(with_changes(cfd={"sweep_blocks": 1}))  # the default
+    assert fingerprint(older) != fingerprint(with_changes(cfd={"sweep_blocks": 8}))
+    assert fingerprint(older) != fingerprint(STANDARD)  # which sweeps in 2 blocks
+
+
+def test_the_shipped_study_covers_the_standard_case():
+    """config/verification/uncertainty.json is the study of today's config/standard.toml:
+    a change to the standard case's physics or numerics (22 December: its sweep blocks)
+    without a new study would leave every default run's summary.json without a band."""
+    got = for_run(STANDARD)
+    assert got is not None and got["preset"] == "coarse"
+    entry = got["bodies"]["booster_right"]["dVy_m_s"]
+    low, high = entry["gci_range_from_scatter"]
+    assert low <= entry["gci"] <= high

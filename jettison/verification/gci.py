@@ -66,3 +66,26 @@ def three_mesh(values: tuple[float, float, float], cells: tuple[int, int, int],
     return ThreeMeshStudy(values, cells, p, extrapolated,
                           SAFETY * abs(e21 / f1) / (growth - 1.0),
                           SAFETY * abs(e21 / f2) * growth / (growth - 1.0), s < 0)
+
+
+def scatter_range(values: tuple[float, float, float], cells: tuple[int, int, int],
+                  scatter: float) -> dict | None:
+    """How far the study moves when each value moves by its run-to-run scatter (a
+    relative amount, e.g. the remesh scatter of docs/verification.md): the least and
+    largest observed order and GCIs over the 8 corners f_i (1 ± scatter). The order
+    follows |e32/e21|, which is monotone in each value while neither difference changes
+    sign, so then the corners bound it; None when a corner has two equal values. A range
+    that spans the formal order and far beyond says that the three runs do not
+    determine the order."""
+    studies = []
+    for signs in ((a, b, c) for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)):
+        moved = tuple(v * (1.0 + s * scatter) for v, s in zip(values, signs, strict=True))
+        result = three_mesh(moved, cells)
+        if result is None:
+            return None
+        studies.append(result)
+    return {"scatter": scatter,
+            "order": [min(s.order for s in studies), max(s.order for s in studies)],
+            "gci_fine": [min(s.gci_fine for s in studies), max(s.gci_fine for s in studies)],
+            "gci_medium": [min(s.gci_medium for s in studies), max(s.gci_medium for s in studies)],
+            "oscillatory_corners": sum(s.oscillatory for s in studies)}

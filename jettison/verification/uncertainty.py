@@ -84,6 +84,10 @@ def _band(figure: dict, preset: str) -> dict:
     gci = figure["gci"].get(preset)
     ext = figure["extrapolated"]
     error = None if ext is None else abs(value - ext) / abs(ext)
+    moved = figure.get("scatter_range") or {}
     return {"value": value, "gci": gci,
             "band": None if gci is None else sorted([value * (1 - gci), value * (1 + gci)]),
-            "extrapolated": ext, "error_vs_extrapolated": error}
+            "extrapolated": ext, "error_vs_extrapolated": error,
+            # The GCI's range when each study value moves by its run-to-run scatter: a wide
+            # one says the three runs do not determine the order (mesh_study.py).
+            "gci_range_from_scatter": moved.get("gci", {}).get(preset)}
