@@ -87,5 +87,4 @@ def scatter_range(values: tuple[float, float, float], cells: tuple[int, int, int
     return {"scatter": scatter,
             "order": [min(s.order for s in studies), max(s.order for s in studies)],
             "gci_fine": [min(s.gci_fine for s in studies), max(s.gci_fine for s in studies)],
-            "gci_medium": [min(s.gci_medium for s in studies), max(s.gci_medium for s in studies)],
-            "oscillatory_corners": sum(s.oscillatory for s in studies)}
+            "gci_medium": [min(s.gci_medium for s in studies), max(s.gci_medium for s in studies)]}

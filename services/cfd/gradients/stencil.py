@@ -73,6 +73,14 @@ def _store_inverse(inv, c, a00, a01, a02, a11, a12, a22):
     inv[c, 2, 0], inv[c, 2, 1], inv[c, 2, 2] = c02 * r, c12 * r, c22 * r
 
 
+@njit(cache=True, inline="always")
+def _add_normal_terms(a00, a01, a02, a11, a12, a22, wd0, wd1, wd2, d0, d1, d2):
+    """A + w d d^T as its upper triangle, given wd = w d (the one place both stencil
+    passes accumulate A, so that they give the same bits)."""
+    return (a00 + wd0 * d0, a01 + wd0 * d1, a02 + wd0 * d2, a11 + wd1 * d1, a12 + wd1 * d2,
+            a22 + wd2 * d2)
+
+
 @njit(cache=True, parallel=True)
 def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_interior, xg, inv):
     """inv (M, 3, 3) = A^{-1} of every cell's stencil (neighbours and own ghosts).
@@ -91,12 +99,8 @@ def _inverse_normal_matrices(xc, offsets, cells, cell_faces, cell_neighbours, n_
                 continue
             d0, d1, d2 = px - xc[c, 0], py - xc[c, 1], pz - xc[c, 2]
             w = lsq_weight(d0, d1, d2)
-            a00 += w * d0 * d0
-            a01 += w * d0 * d1
-            a02 += w * d0 * d2
-            a11 += w * d1 * d1
-            a12 += w * d1 * d2
-            a22 += w * d2 * d2
+            a00, a01, a02, a11, a12, a22 = _add_normal_terms(a00, a01, a02, a11, a12, a22,
+                                                             w * d0, w * d1, w * d2, d0, d1, d2)
         _store_inverse(inv, c, a00, a01, a02, a11, a12, a22)
 
 
@@ -135,12 +139,8 @@ def stencil_gradients(W, ghost, xc, xg, offsets, cells, cell_faces, cell_neighbo
             e0, e1, e2, e3, e4 = v0 - w0, v1 - w1, v2 - w2, v3 - w3, v4 - w4
             wd0, wd1, wd2 = w * d0, w * d1, w * d2
             if new_geometry:
-                a00 += wd0 * d0
-                a01 += wd0 * d1
-                a02 += wd0 * d2
-                a11 += wd1 * d1
-                a12 += wd1 * d2
-                a22 += wd2 * d2
+                a00, a01, a02, a11, a12, a22 = _add_normal_terms(a00, a01, a02, a11, a12, a22,
+                                                                 wd0, wd1, wd2, d0, d1, d2)
             b00 += e0 * wd0
             b01 += e0 * wd1
             b02 += e0 * wd2
