@@ -31,7 +31,7 @@ from jettison.services.coordinator.schedule import Ledger, StepTimes, stages_of
 from jettison.services.recorder.recorder import Recorder
 
 from . import summary as summary_mod
-from .service import load_class, participant_entry, without_aero
+from .service import load_class, participant_entry, runnable
 
 INITIAL_STEP = -1
 COORDINATOR = "coordinator"
@@ -164,9 +164,7 @@ class InProcessRun:
 
 def run_in_process(scenario_path: str | Path, out: str | Path, no_aero: bool = False) -> dict:
     """Run a scenario in this process into `out`; returns its summary (also summary.json)."""
-    scenario = load_scenario(scenario_path)
-    if no_aero:
-        scenario = without_aero(scenario)
+    scenario = runnable(load_scenario(scenario_path), no_aero)
     external = [n for n, p in scenario["participants"].items() if not p["launch"]]
     if external:
         raise ValueError(f"{scenario_path}: participants {external} have launch = false; an "

@@ -35,7 +35,7 @@ from jettison.scenario import load_scenario
 from . import resume as resume_mod
 from . import summary as summary_mod
 from . import teardown
-from .service import without_aero
+from .service import runnable
 from .step_progress import PATTERN as STEP_PROGRESS
 from .step_progress import StepProgressBook, describe
 from .tools.progress import Progress
@@ -145,8 +145,7 @@ class Launcher:
         self.live = live
         if live is not None:
             check_live(live)
-        if no_aero:
-            self.scenario = without_aero(self.scenario)
+        self.scenario = runnable(self.scenario, no_aero)
         self.no_aero = no_aero
         name = self.scenario["run"]["name"]
         self.run_dir = Path(out) if out else default_run_dir(name)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from jettison.interface.participant import Participant, run_participant
 from jettison.scenario import load_scenario
+from jettison.scenario.mirror import check_mirror_symmetry
 from jettison.services import BUILTIN
 
 # Yield the CPU to the solvers: the recorder only has to keep up, not lead; the live view
@@ -25,6 +26,15 @@ def without_aero(scenario: dict) -> dict:
     """The scenario with the participants that provide aerodynamic loads left out."""
     kept = {n: p for n, p in scenario["participants"].items() if not p["provides_aero"]}
     return {**scenario, "participants": kept}
+
+
+def runnable(scenario: dict, no_aero: bool) -> dict:
+    """The loaded scenario as a run has it: without its aerodynamics where asked, and
+    refused (ScenarioError) where a CFD symmetry plane is not a symmetry of the run."""
+    if no_aero:
+        scenario = without_aero(scenario)
+    check_mirror_symmetry(scenario)
+    return scenario
 
 
 def load_class(entry: str) -> type[Participant]:
@@ -76,9 +86,7 @@ def run_service(name: str, *, scenario_path: str | None, run_id: str | None,
                 observers: list[str] | None = None, resume: str | None = None) -> int:
     logging.basicConfig(level=logging.INFO, format=f"%(asctime)s {name}: %(message)s")
     exit_on_signals()
-    scenario = load_scenario(scenario_path) if scenario_path else None
-    if scenario is not None and no_aero:
-        scenario = without_aero(scenario)
+    scenario = runnable(load_scenario(scenario_path), no_aero) if scenario_path else None
     run_id = run_id or (scenario["run"]["name"] if scenario else None)
     if not run_id:
         raise ServiceError("give --run-id, or --scenario to take the run id from run.name")

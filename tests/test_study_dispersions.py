@@ -161,7 +161,8 @@ def test_shipped_example_reads_and_every_case_loads(tmp_path):
     dispersions = read_dispersions(example, base)
     samples, _ = draw(dispersions, 8, "sobol", 0)
     cases = casemod.montecarlo_cases(dispersions, samples, base, str(example))
-    for path, case in zip(casemod.write_cases(cases, tmp_path, base_path, "ex"), cases, strict=True):
+    paths = casemod.write_cases(cases, tmp_path, base_path, "ex", no_aero=False)
+    for path, case in zip(paths, cases, strict=True):
         loaded = load_scenario(path)
         s = case.inputs
         assert loaded["springs"]["S3"]["force_max"] == pytest.approx(1800 * (1 + s["springs.S3.force_max"]))

@@ -83,7 +83,7 @@ def test_sweep_cases_load_to_the_values_they_name(tmp_path, base):
     grid = make_grid([parse_set("spring_defaults.power=0,3"), parse_set("bodies.booster_*.mass=2000,650")],
                      False, "--set")
     cases = casemod.grid_cases([grid], base, "--set")
-    paths = casemod.write_cases(cases, tmp_path, STANDARD, "t")
+    paths = casemod.write_cases(cases, tmp_path, STANDARD, "t", no_aero=False)
     assert [c.inputs for c in cases] == grid.points()
     for case, path in zip(cases, paths, strict=True):
         loaded = load_scenario(path)
@@ -100,6 +100,20 @@ def test_a_value_the_scenario_refuses_stops_before_anything_runs(tmp_path):
         study.run(sweep, tmp_path)
     assert not (tmp_path / "cases" / "0000" / "summary.json").exists()
     assert not (tmp_path / "cases" / "0000" / "logs").exists()
+
+
+def test_a_case_that_leaves_the_symmetry_plane_stops_before_anything_runs(tmp_path):
+    """Both boosters thrown out of the plane z = 0 break the mirror symmetry that the
+    standard case's half-domain CFD needs: refused naming the case's file, key and value
+    before any case runs; without the air (no CFD) the same sweep is accepted."""
+    throw = "bodies.booster_*.velocity_world=[0.0, 0.0, 0.0],[0.0, 0.0, 0.01]"
+    coupled = study.sweep(STANDARD, [throw], False, False)
+    with pytest.raises(ScenarioError, match=r"cases/0001/scenario.toml: bodies.booster_\w+.velocity_world = "
+                                            r"\[0.0, 0.0, 0.01\].*z = 0"):
+        study.run(coupled, tmp_path / "coupled")
+    assert not (tmp_path / "coupled" / "cases" / "0000" / "logs").exists()
+    no_air = study.sweep(STANDARD, [throw], False, True)
+    casemod.write_cases(no_air.cases, tmp_path / "no_air", STANDARD, "t", no_aero=True)
 
 
 def test_paper_parametric_study_is_the_papers_seven_cases(tmp_path):

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from jettison.scenario import load_scenario
+from jettison.service import runnable
 
 from . import keys as keymod
 from . import toml_out
@@ -84,8 +85,10 @@ def case_dir(study_dir: Path, case: Case) -> Path:
     return study_dir / "cases" / case.id
 
 
-def write_cases(cases: list[Case], study_dir: Path, base_path: Path, study_name: str) -> list[Path]:
-    """Write (or keep, when unchanged) every case's scenario file, and validate each."""
+def write_cases(cases: list[Case], study_dir: Path, base_path: Path, study_name: str,
+                no_aero: bool) -> list[Path]:
+    """Write (or keep, when unchanged) every case's scenario file, and validate each as
+    its run will have it."""
     paths = []
     for case in cases:
         path = case_dir(study_dir, case) / "scenario.toml"
@@ -93,7 +96,7 @@ def write_cases(cases: list[Case], study_dir: Path, base_path: Path, study_name:
         path.parent.mkdir(parents=True, exist_ok=True)
         if not path.is_file() or path.read_text() != text:
             path.write_text(text)
-        load_scenario(path)  # a ScenarioError names this file, the key and the value
+        runnable(load_scenario(path), no_aero)  # a ScenarioError names this file, the key, the value
         paths.append(path)
     return paths
 

@@ -89,7 +89,7 @@ def prepare(study: Study, out: Path) -> list[Path]:
         if old != fingerprint:
             raise StudyError(f"{out} holds a different study (other cases, base scenario or --no-aero): "
                              "give another --out, or remove it to start again")
-    paths = casemod.write_cases(study.cases, out, study.scenario, study.name)
+    paths = casemod.write_cases(study.cases, out, study.scenario, study.name, study.no_aero)
     manifest.write_text(json.dumps({
         "kind": study.kind, "name": study.name, "scenario": str(study.scenario),
         "no_aero": study.no_aero, "fingerprint": fingerprint, **study.record,

@@ -67,7 +67,8 @@ def _distinct_planes(planes) -> str | None:
 class MeshSettings:
     preset: str = setting("coarse", choices=tuple(PRESETS), doc="mesh sizes (mesh/presets.py)")
     symmetry: tuple[str, ...] = setting(
-        (), _distinct_planes, doc="symmetry planes of a reduced domain, e.g. [\"z\"]")
+        (), _distinct_planes, doc="symmetry planes of a reduced domain, e.g. [\"z\"]; the whole scenario "
+                                  "must be its own mirror image about each (jettison/scenario/mirror.py)")
     farfield_upstream: float | None = setting(
         None, positive, unit="m", doc="far field ahead of the foremost nose (none: from L and M)")
     farfield_downstream: float | None = setting(
