@@ -61,6 +61,22 @@ def poses_from_states(inputs: Inputs, bodies) -> dict[str, tuple[np.ndarray, np.
     return poses
 
 
+def refuse_diverged(record: dict, cap: int) -> None:
+    """Stop the run now, rather than step from a t = 0 flow that diverged: one whose
+    residual went non-finite, or that ran to its cap and ended no lower than it started
+    (22 December: the quarter domain on medium, -1.2 orders after 2000 iterations, whose
+    run then died on non-finite loads 15 minutes later). A cap reached short of the
+    target but below the start goes on, as it always has (its drop is in the steady event)."""
+    diverged = record["stopped_on"] == "diverged" or (
+        record["stopped_on"] == "cap" and not record["residual_drop"] > 0.0)
+    if diverged:
+        raise ParticipantError(
+            f"cfd: the t = 0 steady flow diverged ({record['stopped_on']} after {record['iterations']} "
+            f"iterations, [cfd] iterations = {cap}; residual drop {record['residual_drop']:.2f} orders): "
+            "a coupled run from it would carry a wrong flow. Try another [cfd] scheme or a lower "
+            "block_cfl / cfl (docs/numerics.md, steady solves)")
+
+
 def _parts_message(parts: dict) -> dict:
     """BodyLoads.parts: each part's force (N) and moment about the CM (N m), world."""
     return {name: {"force_world": np.asarray(p["force"]), "moment_world": np.asarray(p["moment"])}
@@ -108,6 +124,7 @@ class CfdParticipant(Participant):
             watch = IterationProgress(self.run, "steady flow", steady.iterations, steady.residual_drop,
                                       step=-1, t=t, loads_tolerance=steady.loads_tolerance)
             record = flow.converge_steady(progress=log.info, watch=watch)
+            refuse_diverged(record, steady.iterations)
             if use_cache:
                 store_steady(self.cache_key, flow.U, record)
             record["cached"] = False
