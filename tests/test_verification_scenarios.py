@@ -66,3 +66,12 @@ def test_a_table_check_scenario_is_its_variant_on_the_tables_mesh(variant):
     base = load_scenario(CONFIG / f"standard-{variant}.toml")
     assert differences(base, study) == {("run", "name"), ("cfd", "preset")}
     assert study["cfd"]["preset"] == "draft"
+
+
+
+def test_the_quarter_domain_scenario_varies_only_the_domain_and_its_sweeps():
+    """docs/numerics.md's comparison of the quarter domain with the standard half domain."""
+    study = load_scenario(CONFIG / "verification" / "quarter-domain.toml")
+    standard = load_scenario(CONFIG / "standard.toml")
+    assert differences(standard, study) == {("run", "name"), ("cfd", "symmetry"), ("cfd", "sweep_blocks")}
+    assert (standard["cfd"]["symmetry"], study["cfd"]["symmetry"]) == (["z"], ["y", "z"])
