@@ -21,12 +21,12 @@ from __future__ import annotations
 import numpy as np
 
 from jettison.interface.frames import quat_to_matrix
+from jettison.services.cfd.mesh.raw import SYMMETRY_AXES
+from jettison.services.cfd.mesh.symmetry import POSITION_TOLERANCE  # the mesher's, m
 from jettison.settings.keys import ScenarioError
 
 from .load import origin_of
 
-AXES = {"y": 1, "z": 2}
-POSITION_TOLERANCE = 1e-6  # m, as services/cfd/mesh/symmetry.py
 RELATIVE_TOLERANCE = 1e-9
 
 
@@ -40,11 +40,9 @@ def check_mirror_symmetry(scenario: dict) -> None:
     symmetry of the dynamics; a scenario without a CFD participant is not checked."""
     if not any(p["service"] == "cfd" for p in scenario["participants"].values()):
         return
-    for plane in scenario.get("cfd", {}).get("symmetry", []):
-        if plane not in AXES:
-            continue  # the [cfd] declarations refuse it, with their own message
+    for plane in scenario["cfd"]["symmetry"]:  # validated: each in SYMMETRY_AXES
         try:
-            _check_plane(scenario, AXES[plane])
+            _check_plane(scenario, SYMMETRY_AXES[plane])
         except _Refusal as refusal:
             problem = (f"cfd.symmetry = {list(scenario['cfd']['symmetry'])} needs the scenario to be "
                        f"its own mirror image about {plane} = 0, but {refusal.problem}. Make it "
