@@ -10,7 +10,15 @@ Normals point out of the fluid; v_g is the face's normal grid speed.
   the exact solution of that problem (`wall_pressure`), not an approximate Riemann
   solver's estimate: HLLC's linearised p* = p - rho a |q| goes negative in the strong
   expansion round a flat base, where the exact rarefaction value stays positive.
-- symmetry: the same mirror with v_g = 0.
+- symmetry: the same mirror with v_g = 0, but the flux is the configured Riemann
+  solver's (HLLC, Roe) against that ghost, not the exact p*: it is then the flux the
+  full domain has on the interior face between a cell and its mirror image, so that a
+  reduced domain solves the full domain's first-order scheme, not another one. With the
+  exact p* on y = 0 the quarter domain's t = 0 flow on medium stalled at first order
+  (1.1-1.6 orders, then diverged) where the half domain's converges; with the mirror's
+  Riemann flux it stops on its loads at 200 iterations (docs/numerics.md, "The quarter
+  domain"). The plane lies in a base wake only where the full domain's interior faces
+  would, and those take the Riemann flux there too.
 - farfield: characteristic (Riemann-invariant) state. Supersonic inflow takes the free
   stream, supersonic outflow the interior; subsonic uses R+ = q_i + 2 a_i/(gamma-1)
   from inside, R- = q_inf - 2 a_inf/(gamma-1) from outside, q_b = (R+ + R-)/2,

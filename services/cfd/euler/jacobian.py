@@ -4,8 +4,8 @@ For the first-order residual R1_c = sum_f s_cf F(U_o, U_n; n_f, v_g,f) A_f (cell
 on both sides, residual.py with order = 1) each face gives two blocks
   J_L,f = A_f dF/dU_o,   J_R,f = A_f dF/dU_n,
 so that dR1_o/dU_o += J_L, dR1_o/dU_n = J_R, dR1_n/dU_n -= J_R, dR1_n/dU_o = -J_L.
-A boundary face's flux depends on its owner only, through the ghost state (far field)
-or the exact wall pressure (walls, symmetry): J_L is the derivative of that whole
+A boundary face's flux depends on its owner only, through the ghost state (far field,
+symmetry) or the exact wall pressure (walls): J_L is the derivative of that whole
 boundary flux, so the boundary conditions are linearised with the flux, and J_R is 0.
 
 The derivatives are one-sided finite differences of the configured Riemann flux
@@ -24,7 +24,7 @@ from __future__ import annotations
 from numba import njit, prange
 
 from ..flux.dispatch import riemann_flux
-from ..mesh.finite_volume import FARFIELD, WALL
+from ..mesh.finite_volume import WALL
 from .boundary import ghost_state, wall_pressure
 
 FD_STEP = 1e-7  # relative step: above sqrt(eps) = 1.5e-8, so that flux round-off stays below it
@@ -40,14 +40,13 @@ def _primitive(r, mx, my, mz, e, gamma):
 def first_order_face_flux(fid, kind, interior, wl, wr, nx, ny, nz, vgn, winf, gamma):
     """Flux per unit area through one face at first order, as residual.face_fluxes has it:
     interior faces the Riemann flux between the cell values, boundary faces that of
-    the owner against its ghost (far field) or the exact wall pressure (walls, symmetry)."""
+    the owner against its ghost (far field, symmetry) or the exact wall pressure (walls)."""
     if interior:
         return riemann_flux(fid, wl[0], wl[1], wl[2], wl[3], wl[4], wr[0], wr[1], wr[2], wr[3], wr[4],
                             nx, ny, nz, vgn, gamma)
-    if kind != FARFIELD:
-        vw = vgn if kind == WALL else 0.0
-        ps = wall_pressure(wl[0], wl[1], wl[2], wl[3], wl[4], nx, ny, nz, vw, gamma)
-        return 0.0, ps * nx, ps * ny, ps * nz, ps * vw
+    if kind == WALL:
+        ps = wall_pressure(wl[0], wl[1], wl[2], wl[3], wl[4], nx, ny, nz, vgn, gamma)
+        return 0.0, ps * nx, ps * ny, ps * nz, ps * vgn
     g = ghost_state(kind, wl[0], wl[1], wl[2], wl[3], wl[4], nx, ny, nz, vgn, winf, gamma)
     return riemann_flux(fid, wl[0], wl[1], wl[2], wl[3], wl[4], g[0], g[1], g[2], g[3], g[4],
                         nx, ny, nz, vgn, gamma)

@@ -17,7 +17,7 @@ from numba import njit, prange
 from ..flux.dispatch import flux_id, riemann_flux
 from ..gradients.stencil import GradientStencil
 from ..limiters.cell import cell_limiter, limiter_id, venkatakrishnan_eps2
-from ..mesh.finite_volume import FARFIELD, WALL, FVMesh
+from ..mesh.finite_volume import WALL, FVMesh
 from ..settings import OperatorSettings
 from .boundary import ghost_state, wall_pressure
 from .gas import FreeStream, conservative_to_primitive
@@ -87,15 +87,15 @@ def face_fluxes(fid, order, W, grad, phi, ghost, xc, face_owner, face_neighbour,
             b = f - n_interior
             m0, m1, m2, m3, m4 = ghost[b, 0], ghost[b, 1], ghost[b, 2], ghost[b, 3], ghost[b, 4]
         a = face_area[f]
-        if f >= n_interior and face_kind[f] != FARFIELD:
-            # Walls and symmetry planes: exactly no mass through, energy flux p* v_g.
-            vw = vgn if face_kind[f] == WALL else 0.0
-            pstar = wall_pressure(wl[0], wl[1], wl[2], wl[3], wl[4], nx, ny, nz, vw, gamma) * a
+        if f >= n_interior and face_kind[f] == WALL:
+            # Walls: exactly no mass through, energy flux p* v_g (symmetry planes take the
+            # Riemann flux against the mirror ghost below: boundary.py says why).
+            pstar = wall_pressure(wl[0], wl[1], wl[2], wl[3], wl[4], nx, ny, nz, vgn, gamma) * a
             face_flux[f, 0] = 0.0
             face_flux[f, 1] = pstar * nx
             face_flux[f, 2] = pstar * ny
             face_flux[f, 3] = pstar * nz
-            face_flux[f, 4] = pstar * vw
+            face_flux[f, 4] = pstar * vgn
         else:
             fl = riemann_flux(fid, wl[0], wl[1], wl[2], wl[3], wl[4], wr[0], wr[1], wr[2], wr[3], wr[4],
                               nx, ny, nz, vgn, gamma)
