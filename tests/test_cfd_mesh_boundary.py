@@ -13,7 +13,9 @@ from jettison.services.cfd.mesh.checks import area_vectors
 from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_mean_ratio
 
-STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
+# The half domain z >= 0 (the quarter domain, the standard case's since 25 December, has
+# its planes tested in test_cfd_mesh_pose.py and test_cfd_mirror_fields.py).
+STANDARD = Path(__file__).resolve().parents[1] / "config" / "verification" / "half-domain.toml"
 
 
 @pytest.fixture(scope="module")

@@ -9,6 +9,8 @@ and on two; and the oblique-shock ramp converging to the sequential sweeps' answ
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numba
 import numpy as np
 import scipy.sparse.linalg as spla
@@ -164,19 +166,21 @@ def test_the_mesh_numbers_its_cells_in_the_sweep_order():
     assert np.array_equal(blocks.order, np.arange(blocked.n_cells))
 
 
-def test_the_standard_cases_two_blocks_are_its_mirror_halves():
-    """config/standard.toml sweeps in two blocks so that two threads share the sweeps;
+def test_the_half_domains_two_blocks_are_its_mirror_halves():
+    """config/verification/half-domain.toml sweeps in two blocks so that two threads
+    share the sweeps;
     on its mirrored mesh (meshed on y >= 0, then mirrored) the cut falls on the mirror
     plane: one block is y < 0, the other y > 0, and the k-th cell of one block's sweep
     is the mirror image of the other's k-th, so the two sweeps are mirror images."""
     from scipy.spatial import cKDTree
 
-    from jettison.scenario import builtin_scenario_path, load_scenario
+    from jettison.scenario import load_scenario
     from jettison.services.cfd.mesh.finite_volume import build_fv_mesh
     from jettison.services.cfd.mesh.generate import generate_mesh
     from jettison.services.cfd.settings import CfdSettings
 
-    scenario = load_scenario(builtin_scenario_path("standard"))
+    scenario = load_scenario(Path(__file__).resolve().parents[1] / "config" / "verification"
+                             / "half-domain.toml")
     blocks_asked = CfdSettings.from_scenario(scenario).steady.sweep_blocks
     assert blocks_asked == 2
     direction = free_stream_from_flow(scenario["flow"]).velocity_world

@@ -112,18 +112,41 @@ def test_cells_and_nodes_are_the_mesh_at_each_snapshot(run, snapshots, t0_mesh):
         m = rec.message
         states.setdefault(m["step"], {})[m["body"]] = (np.asarray(m["position_world"]),
                                                        np.asarray(m["orientation_wxyz"]))
+    n_nodes = len(fv.nodes)
     for d in data:
         assert int(d["remeshes"][0]) == 0
-        assert len(d["tets"]) == fv.n_cells
-        np.testing.assert_array_equal(d["tets"], fv.tets)
+        points, tets = _meshed_part(d, fv)
+        np.testing.assert_array_equal(tets, fv.tets)
         step = int(d["step"][0])
         if step < 0:
-            np.testing.assert_array_equal(d["points"], fv.nodes)
+            np.testing.assert_array_equal(points, _on_the_plane(fv.nodes))
         else:
             poses = {**t0_mesh.reference_poses, **states[step]}
             expected = t0_mesh.deformation.node_positions(t0_mesh.motions(poses))
-            np.testing.assert_allclose(d["points"], expected, rtol=0, atol=1e-9)
-            assert np.abs(d["points"] - fv.nodes).max() > 1e-9  # the bodies did move
+            np.testing.assert_allclose(points, expected, rtol=0, atol=1e-9)
+            assert np.abs(points - fv.nodes).max() > 1e-9  # the bodies did move
+        # The quarter domain's snapshot is completed by the mirror image about y = 0:
+        # each node's image, each cell's with two nodes swapped (positive volume).
+        np.testing.assert_array_equal(d["points"][n_nodes:], points * [1.0, -1.0, 1.0])
+        np.testing.assert_array_equal(d["tets"][fv.n_cells:], tets[:, [1, 0, 2, 3]] + n_nodes)
+        velocity = d["velocity_world_m_s"]
+        np.testing.assert_array_equal(velocity[fv.n_cells:], velocity[:fv.n_cells] * [1.0, -1.0, 1.0])
+
+
+def _on_the_plane(nodes: np.ndarray) -> np.ndarray:
+    """The nodes gmsh put at |y| ~ 1e-16 on the plane y = 0 exactly on it, as the
+    snapshot's mirror completion puts them (and the half domain's mirrored mesh has them)."""
+    out = nodes.copy()
+    out[np.abs(out[:, 1]) <= 1e-9, 1] = 0.0
+    return out
+
+
+def _meshed_part(snapshot: dict, fv) -> tuple[np.ndarray, np.ndarray]:
+    """The snapshot's nodes and cells of the meshed domain (the quarter y >= 0, z >= 0 of
+    the standard case): they come first, and the mirror images double them."""
+    assert fv.symmetry_planes == ("y", "z")
+    assert len(snapshot["tets"]) == 2 * fv.n_cells and len(snapshot["points"]) == 2 * len(fv.nodes)
+    return snapshot["points"][:len(fv.nodes)], snapshot["tets"][:fv.n_cells]
 
 
 def test_free_stream_ahead_of_the_bow_shock_and_the_definitions_per_cell(run, snapshots):
@@ -174,5 +197,6 @@ def test_t0_pressures_are_the_recorded_symmetry_plane_pressures(run, snapshots, 
     faces = np.nonzero((fv.face_kind == SYMMETRY) & (np.abs(fv.face_normal[:, 2]) > 0.999))[0]
     pressure = snapshots[1][0]["pressure_pa"]
     recorded = np.asarray(t0["arrays"]["triangle_pressure_pa"])
-    assert len(recorded) == len(faces)
-    np.testing.assert_allclose(pressure[fv.face_owner[faces]], recorded, rtol=1e-12)
+    assert len(recorded) == 2 * len(faces)  # and their mirror images about y = 0
+    np.testing.assert_allclose(pressure[fv.face_owner[faces]], recorded[:len(faces)], rtol=1e-12)
+    np.testing.assert_array_equal(recorded[len(faces):], recorded[:len(faces)])

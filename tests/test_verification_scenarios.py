@@ -69,9 +69,9 @@ def test_a_table_check_scenario_is_its_variant_on_the_tables_mesh(variant):
 
 
 
-def test_the_quarter_domain_scenario_varies_only_the_domain_and_its_sweeps():
-    """docs/numerics.md's comparison of the quarter domain with the standard half domain."""
-    study = load_scenario(CONFIG / "verification" / "quarter-domain.toml")
+def test_the_half_domain_scenario_varies_only_the_domain_and_its_sweeps():
+    """docs/numerics.md's comparison of the standard quarter domain with the half domain."""
+    study = load_scenario(CONFIG / "verification" / "half-domain.toml")
     standard = load_scenario(CONFIG / "standard.toml")
     assert differences(standard, study) == {("run", "name"), ("cfd", "symmetry"), ("cfd", "sweep_blocks")}
-    assert (standard["cfd"]["symmetry"], study["cfd"]["symmetry"]) == (["z"], ["y", "z"])
+    assert (standard["cfd"]["symmetry"], study["cfd"]["symmetry"]) == (["y", "z"], ["z"])

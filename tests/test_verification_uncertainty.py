@@ -72,7 +72,7 @@ def test_a_run_recorded_before_a_key_existed_has_the_setup_of_its_default():
     del older["cfd"]["sweep_blocks"]
     assert fingerprint(older) == fingerprint(with_changes(cfd={"sweep_blocks": 1}))  # the default
     assert fingerprint(older) != fingerprint(with_changes(cfd={"sweep_blocks": 8}))
-    assert fingerprint(older) != fingerprint(STANDARD)  # which sweeps in 2 blocks
+    assert fingerprint(older) == fingerprint(STANDARD)  # which sweeps sequentially since 25 December
 
 
 def test_the_shipped_study_covers_the_standard_case():

@@ -36,6 +36,7 @@ from jettison.interface.participant import Inputs, Participant, ParticipantError
 from jettison.interface.progress import IterationProgress
 
 from .coupled.flow import CoupledFlow
+from .coupled.mirror_fields import mirror_volume
 from .coupled.volume import VolumeSeries, run_directory
 from .settings import CfdSettings
 from .steady_case.cache import load_steady, steady_key, store_steady
@@ -186,8 +187,10 @@ class CfdParticipant(Participant):
         if self.volumes is None:
             return
         flow = self.flow
-        self.volumes.write(t, step, flow.moving.ale.nodes, flow.mesh.tets, flow.U, flow.free_stream,
-                           flow.moving.remeshes)
+        cells = (flow.moving.ale.nodes, flow.mesh.tets, flow.U)
+        if flow.reduced_in_y:
+            cells = mirror_volume(*cells)
+        self.volumes.write(t, step, *cells, flow.free_stream, flow.moving.remeshes)
 
     def _fields(self) -> dict:
         out = {}

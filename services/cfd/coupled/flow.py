@@ -33,6 +33,7 @@ from ..time.ale_dual import AleDualTimeStepper
 from ..time.implicit import ImplicitUpdate
 from ..time.settled import monitor_for, probe_for
 from ..time.steady import SteadySolver, steady_record
+from .mirror_fields import mirror_surface, y_images
 
 
 @dataclass
@@ -200,14 +201,21 @@ class CoupledFlow:
         body_of_patch = np.array([names.index(p.body) if p.kind == "wall" else -1 for p in m.patches])
         out["body_index"] = body_of_patch[m.face_patch[wall]].astype(np.int32)
         out["body_names"] = np.array(names)
-        return out
+        return mirror_surface(out, y_images(m.images)) if self.reduced_in_y else out
 
     def slice_z0(self) -> dict[str, np.ndarray]:
         """The symmetry plane z = 0 (a half domain's symmetry_z faces) as a surface, with
         the owner cells' pressure."""
         m = self.mesh
         on = (m.face_kind == SYMMETRY) & (np.abs(m.face_normal[:, 2]) > 0.999)
-        return self._faces(on, self.op.W[m.face_owner, 4])
+        out = self._faces(on, self.op.W[m.face_owner, 4])
+        return mirror_surface(out) if self.reduced_in_y else out
+
+    @property
+    def reduced_in_y(self) -> bool:
+        """Whether the mesh is the half y >= 0 of the domain: the published fields are then
+        completed by their mirror image (mirror_fields.py)."""
+        return "y" in self.mesh.symmetry_planes
 
     def _faces(self, selected: np.ndarray, pressure: np.ndarray) -> dict[str, np.ndarray]:
         """The selected faces as a triangle surface at the current node positions:
