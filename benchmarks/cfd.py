@@ -1,4 +1,5 @@
-"""CFD solver benchmark on the standard case's mesh (half domain, t = 0 poses).
+"""CFD solver benchmark on the standard case's mesh (its domain: the quarter since 25
+December; t = 0 poses).
 
 Prints: cells; time per pseudo-iteration (residual + the scenario's implicit update:
 config/standard.toml names the block scheme; benchmarks/steady.py compares it with

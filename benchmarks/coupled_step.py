@@ -1,29 +1,31 @@
-"""One coupled step of the CFD as config/standard.toml runs it, against the same step with
-the sequential implicit sweeps (the baseline: sweep_blocks = 1 on the mesh numbered
-streamwise, as the standard case ran until 22 December), in one process, from the same
-flow.
+"""One coupled step of the CFD as config/standard.toml runs it (the quarter domain y >= 0,
+z >= 0, sequential implicit sweeps, since 25 December), against the same step of the
+half domain z >= 0 (the baseline: config/verification/half-domain.toml, its sweeps in two
+blocks, the mirror halves, as the standard case ran from 22 to 25 December), in one
+process, each from its own flow after 40 steady iterations.
 
 The step: the mesh watch's two health checks, the operator onto the step's geometry,
-the dual-time sub-iterations (5 LU-SGS sub-iterations). The scenario's sweep blocks
-(two: the halves either side of the mirror plane) run on the mesh numbered in those
-blocks, as the solver numbers it (mesh/cell_order.py). Steps of the two alternate, so
-that a shared machine's drift falls on both; the figure is the fastest of `--rounds`,
-on one thread and on every thread. (Until 22 December's a490563 the baseline here was
-the step before that day's rework of the gradients and the closing evaluation:
+the dual-time sub-iterations. Each mesh is numbered as the solver numbers it for its
+sweep blocks (mesh/cell_order.py). Steps of the two alternate, so that a shared
+machine's drift falls on both; the figure is the fastest of `--rounds`, on one thread
+and on every thread. The quarter has half the half domain's cells, so its step should
+cost about half; the ratio per cell says what the cut costs or saves beyond that.
+(Until 25 December the baseline here was the half domain's step with sequential sweeps,
+and until 22 December's a490563 the step before that day's rework of the gradients:
 docs/numerics.md has those figures.)
 Last line: one JSON object.
-    .venv/bin/python benchmarks/coupled_step.py [--preset coarse] [--rounds 8]
+    .venv/bin/python benchmarks/coupled_step.py [--preset coarse] [--rounds 8] [--baseline TOML]
 """
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import time
+from pathlib import Path
 
 import numba
-from cfd_scaling import COUPLING_DT_S, renumbered, start_flow
+from cfd_scaling import COUPLING_DT_S, start_flow
 
 from jettison.scenario import builtin_scenario_path, load_scenario
 from jettison.services.cfd.euler.gas import free_stream_from_flow
@@ -33,6 +35,8 @@ from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.motion.watch import mesh_health
 from jettison.services.cfd.settings import CfdSettings
 from jettison.services.cfd.time.dual import DualTimeStepper
+
+HALF_DOMAIN = Path(__file__).resolve().parents[1] / "config" / "verification" / "half-domain.toml"
 
 
 def make_step(op: SpatialOperator, stepper: DualTimeStepper, U, raw):
@@ -49,26 +53,31 @@ def make_step(op: SpatialOperator, stepper: DualTimeStepper, U, raw):
     return step
 
 
+def prepared_step(scenario: dict, preset: str):
+    """(cells, sweep blocks, the step) of a scenario's CFD on its t = 0 mesh."""
+    settings = CfdSettings.from_scenario(scenario)
+    blocks = settings.steady.sweep_blocks
+    free_stream = free_stream_from_flow(scenario["flow"])
+    raw = generate_mesh(scenario, preset)
+    mesh = build_fv_mesh(raw, order_along=free_stream.velocity_world, sweep_blocks=blocks)
+    op = SpatialOperator(mesh, free_stream, settings.operator)
+    U = start_flow(op, settings, 40)
+    stepper = DualTimeStepper(op, settings.dual, COUPLING_DT_S, U, settings.steady)
+    return int(mesh.n_cells), blocks, make_step(op, stepper, U, raw)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--preset", default="coarse")
     parser.add_argument("--rounds", type=int, default=8)
+    parser.add_argument("--baseline", default=str(HALF_DOMAIN), help="the baseline's scenario")
     args = parser.parse_args()
-    scenario = load_scenario(builtin_scenario_path("standard"))
-    settings = CfdSettings.from_scenario(scenario)
-    blocks = settings.steady.sweep_blocks
-    free_stream = free_stream_from_flow(scenario["flow"])
-    raw = generate_mesh(scenario, args.preset)
-    meshes = {"now": build_fv_mesh(raw, order_along=free_stream.velocity_world, sweep_blocks=blocks),
-              "baseline": build_fv_mesh(raw, order_along=free_stream.velocity_world, sweep_blocks=1)}
-    U0 = start_flow(SpatialOperator(meshes["now"], free_stream, settings.operator), settings, 40)
-    steps = {}
-    for label, mesh in meshes.items():
-        op = SpatialOperator(mesh, free_stream, settings.operator)
-        steady = dataclasses.replace(settings.steady, sweep_blocks=blocks if label == "now" else 1)
-        U = renumbered(U0, meshes["now"], mesh)
-        steps[label] = make_step(op, DualTimeStepper(op, settings.dual, COUPLING_DT_S, U, steady), U, raw)
-    out = {"preset": args.preset, "cells": int(meshes["now"].n_cells), "sweep_blocks": blocks,
+    prepared = {"now": prepared_step(load_scenario(builtin_scenario_path("standard")), args.preset),
+                "baseline": prepared_step(load_scenario(args.baseline), args.preset)}
+    steps = {label: step for label, (_, _, step) in prepared.items()}
+    cells = {label: n for label, (n, _, _) in prepared.items()}
+    out = {"preset": args.preset, "cells": cells["now"], "baseline_cells": cells["baseline"],
+           "sweep_blocks": prepared["now"][1], "baseline_sweep_blocks": prepared["baseline"][1],
            "rounds": args.rounds}
     before = numba.get_num_threads()
     for threads in sorted({1, numba.config.NUMBA_NUM_THREADS}):
@@ -79,16 +88,22 @@ def main() -> None:
         for _ in range(args.rounds - 1):
             for label, step in steps.items():
                 best[label] = min(best[label], step())
-        ratio = best["now"] / best["baseline"]
-        print(f"{threads} thread(s): step {best['now']:.1f} ms ({blocks} sweep blocks), "
-              f"baseline {best['baseline']:.1f} ms (sequential sweeps; {ratio:.2f}x)")
+        per_cell = {label: best[label] * 1e6 / cells[label] for label in best}
+        print(f"{threads} thread(s): step {best['now']:.1f} ms ({cells['now']} cells, "
+              f"{per_cell['now']:.0f} ns/cell), baseline {best['baseline']:.1f} ms "
+              f"({cells['baseline']} cells, {per_cell['baseline']:.0f} ns/cell; "
+              f"{best['now'] / best['baseline']:.2f}x)")
         out[f"step_ms_{threads}_threads"] = round(best["now"], 1)
         out[f"baseline_step_ms_{threads}_threads"] = round(best["baseline"], 1)
+        out[f"step_ns_per_cell_{threads}_threads"] = round(per_cell["now"])
+        out[f"baseline_step_ns_per_cell_{threads}_threads"] = round(per_cell["baseline"])
     numba.set_num_threads(before)
     most = numba.config.NUMBA_NUM_THREADS
     out["speedup_1_to_all_threads"] = round(out["step_ms_1_threads"] / out[f"step_ms_{most}_threads"], 2)
     out["baseline_speedup_1_to_all_threads"] = round(
         out["baseline_step_ms_1_threads"] / out[f"baseline_step_ms_{most}_threads"], 2)
+    out["step_over_baseline"] = round(
+        out[f"step_ms_{most}_threads"] / out[f"baseline_step_ms_{most}_threads"], 3)
     print(json.dumps(out))
 
 

@@ -1,6 +1,7 @@
 """Mesh generation benchmark: cells, time and quality of each preset on the standard case.
 
-Runs the half domain (cfd.symmetry = ["z"]) of config/standard.toml at t = 0 poses.
+Runs the domain of config/standard.toml (cfd.symmetry: the quarter y >= 0, z >= 0 since
+25 December, the half z >= 0 before) at t = 0 poses.
 The last line of output is one JSON object (units in the key names). Wall time
 depends on the machine's load; the CPU time (all threads of this process) less so.
 
