@@ -19,7 +19,9 @@ from jettison.services.cfd.mesh.bodies import placed_bodies
 from jettison.services.cfd.mesh.finite_volume import WALL, build_fv_mesh
 from jettison.services.cfd.mesh.generate import generate_mesh
 
-STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
+# The half domain z >= 0: both boosters meshed, each body half of it (the standard
+# case's quarter domain meshes the core's quarter and one booster).
+STANDARD = Path(__file__).resolve().parents[1] / "config" / "verification" / "half-domain.toml"
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,9 @@ from jettison.services.cfd.mesh.quality import tet_volumes
 from jettison.services.cfd.mesh.stl import read_stl
 from jettison.services.cfd.settings import MeshSettings
 
-STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
+# The half domain z >= 0: its poses move one booster, which the standard case's quarter
+# domain (a mirror pair about y = 0) refuses before the check under test.
+STANDARD = Path(__file__).resolve().parents[1] / "config" / "verification" / "half-domain.toml"
 
 
 def mesh_keys(**keys) -> dict:

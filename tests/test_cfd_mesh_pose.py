@@ -16,7 +16,9 @@ from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_volumes
 from jettison.services.cfd.mesh.symmetry import SymmetryError
 
-STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
+# The half domain z >= 0: these poses move one booster, which the standard case's
+# quarter domain (a mirror pair about y = 0) refuses; the quarter's own tests set it.
+STANDARD = Path(__file__).resolve().parents[1] / "config" / "verification" / "half-domain.toml"
 BOOSTER_CM = np.array([12.5, 1.30, 0.0])
 
 

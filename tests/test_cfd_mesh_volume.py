@@ -15,7 +15,10 @@ from jettison.services.cfd.mesh.generate import generate_mesh
 from jettison.services.cfd.mesh.quality import tet_volumes
 from jettison.services.cfd.settings import MeshSettings
 
-STANDARD = Path(__file__).resolve().parents[1] / "config" / "standard.toml"
+CONFIG = Path(__file__).resolve().parents[1] / "config"
+STANDARD = CONFIG / "standard.toml"  # the quarter domain y >= 0, z >= 0
+HALF_DOMAIN = CONFIG / "verification" / "half-domain.toml"  # z >= 0
+AXIS = {"x": 0, "y": 1, "z": 2}
 
 
 def mesh_keys(**keys) -> dict:
@@ -24,14 +27,22 @@ def mesh_keys(**keys) -> dict:
     return {**dataclasses.asdict(MeshSettings()), **keys}
 
 
-def load_standard() -> dict:
-    return load_scenario(STANDARD)
-
-
-@pytest.fixture(scope="module", params=["draft", "coarse"])
+@pytest.fixture(scope="module", params=[(STANDARD, "draft"), (STANDARD, "coarse"), (HALF_DOMAIN, "draft")],
+                ids=["quarter-draft", "quarter-coarse", "half-draft"])
 def meshed(request):
-    scenario = load_standard()
-    return scenario, generate_mesh(scenario, preset=request.param)
+    path, preset = request.param
+    scenario = load_scenario(path)
+    return scenario, generate_mesh(scenario, preset=preset)
+
+
+def share_in_domain(table: dict, planes: list[str]) -> float:
+    """The share of a body's volume on the kept side (coordinate >= 0) of every plane:
+    a body whose axis lies in a plane is halved by it, one wholly beyond it left out."""
+    share = 1.0
+    for plane in planes:
+        c = table["cm_world"][AXIS[plane]]
+        share *= 0.5 if c == 0.0 else float(c > 0.0)
+    return share
 
 
 def faceting_bound(mesh, scenario, body: str) -> float:
@@ -61,19 +72,24 @@ def test_tet_volumes_sum_to_the_volume_the_boundary_encloses(meshed):
     assert by_boundary == pytest.approx(by_tets, rel=1e-10)
 
 
-def test_fluid_volume_is_half_box_minus_half_bodies(meshed):
-    """Reference: half box volume (z >= 0) minus half of each body's exact volume
-    (RevolutionShape.volume(), exact for the piecewise-linear profile; every axis lies
-    in z = 0, so the plane halves each body). The meshed bodies are inscribed
-    polyhedra, hence the mesh's fluid volume is larger by 0 .. the faceting bound."""
+def test_fluid_volume_is_the_reduced_box_minus_the_reduced_bodies(meshed):
+    """Reference: the box's volume on the kept side of the symmetry planes (z >= 0, and
+    y >= 0 on the quarter) minus each body's exact volume (RevolutionShape.volume(),
+    exact for the piecewise-linear profile) times its share on that side: every axis
+    lies in z = 0, the core's in y = 0 too, the right booster beyond y = 0 and the left
+    one out of the quarter. The meshed bodies are inscribed polyhedra, hence the mesh's
+    fluid volume is larger by 0 .. the faceting bound."""
     scenario, mesh = meshed
+    planes = scenario["cfd"]["symmetry"]
     lower, upper = (np.array(mesh.info["farfield"][k]) for k in ("lower_m", "upper_m"))
-    assert lower[2] == 0.0
+    assert all(lower[AXIS[plane]] == 0.0 for plane in planes)
     exact = np.prod(upper - lower)
     bound = 0.0
     for name, table in scenario["bodies"].items():
-        exact -= 0.5 * revolution_from_scenario(table["shape"], table["cm_world"]).volume()
-        bound += faceting_bound(mesh, scenario, name)
+        share = share_in_domain(table, planes)
+        exact -= share * revolution_from_scenario(table["shape"], table["cm_world"]).volume()
+        if share > 0.0:
+            bound += faceting_bound(mesh, scenario, name)
     excess = tet_volumes(mesh.nodes, mesh.tets).sum() - exact
     assert -1e-9 * exact <= excess <= bound
     assert bound < 1e-4 * exact  # the bound itself is small: the check has teeth

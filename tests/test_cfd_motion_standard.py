@@ -27,7 +27,9 @@ DT = 1e-3  # s, the coupling step
 
 @pytest.fixture(scope="module")
 def scenario():
-    return load_scenario(ROOT / "config" / "standard.toml")
+    # The half domain z >= 0: both boosters move, each its own way (the standard case
+    # quarter domain meshes one of the mirror pair).
+    return load_scenario(ROOT / "config" / "verification" / "half-domain.toml")
 
 
 def separation_poses(scenario, s):
