@@ -28,12 +28,12 @@ from .uncertainty import figures_of, fingerprint
 ROOT = Path(__file__).resolve().parents[2]
 T0_KEYS = ("iterations", "residual_drop", "stopped_on")
 # Relative run-to-run scatter of each figure at 1.1 s: the larger booster's standard
-# deviation over three coupled coarse runs of the standard case that differ only in
-# round-off or in a setting that moves the flow by < 1e-4 before the first remesh
-# (22 December 2026: BLAS threads, the BLAS-free transfer, two sweep blocks). Draft
-# scatters about twice as much, medium less; one value per figure for all three.
-SCATTER = {"dX_m": 3e-4, "dY_m": 6e-4, "dVx_m_s": 1.2e-3, "dVy_m_s": 3.5e-3, "r_rad_s": 6.6e-3,
-           "yaw_deg": 3.1e-3}
+# deviation over three coupled coarse runs of the standard case that differ only in a
+# setting that moves the loads by < 1e-9 before the first remesh (25 December 2026, the
+# quarter domain: dual_cfl 1000, 999.999 and 1000.001). Draft scatters about twice as
+# much, medium less; one value per figure for all three.
+SCATTER = {"dX_m": 3.5e-4, "dY_m": 8.1e-4, "dVx_m_s": 7.3e-4, "dVy_m_s": 6.1e-3, "r_rad_s": 1.7e-3,
+           "yaw_deg": 1.8e-3}
 
 
 def steady_of(run_dir: Path) -> dict:
