@@ -4,7 +4,8 @@ A coupled step is, per physical step, the operator's move onto the step's geomet
 (least-squares weights, limiter scales) and the dual-time sub-iterations (residuals,
 the implicit sweeps, the relaxed update): `step_ms` times exactly that, on the mesh at
 rest (a step of DualTimeStepper plus SpatialOperator.move_to), from a partly converged
-t0 flow. Measured on 1 thread and on every thread, with sweep blocks on the mesh
+t0 flow, the fastest step of ROUNDS rounds over every configuration in turn. Measured
+on 1 thread and on every thread, with sweep blocks on the mesh
 numbered in blocks (as the solver numbers it then) and with the sequential sweeps
 (sweep_blocks = 1, the baseline) on the same mesh numbered streamwise, so that the
 speed-up from threads and the blocks' share of it come from one run.
@@ -25,7 +26,8 @@ from jettison.services.cfd.time.dual import DualTimeStepper
 from jettison.services.cfd.time.steady import SteadySolver
 
 COUPLING_DT_S = 1.0e-3  # config/standard.toml
-STEPS = 3  # timed steps per configuration (after one untimed, which compiles)
+STEPS = 3  # timed steps per configuration and round (after one untimed, which compiles)
+ROUNDS = 3  # rounds over every configuration in turn, so that a machine's drift falls on all
 
 
 def start_flow(op: SpatialOperator, settings: CfdSettings, iterations: int) -> np.ndarray:
@@ -37,7 +39,9 @@ def start_flow(op: SpatialOperator, settings: CfdSettings, iterations: int) -> n
 
 
 def step_ms(op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, threads: int, blocks: int) -> float:
-    """Wall ms of one coupled step's CFD kernels (see the module docstring)."""
+    """Wall ms of one coupled step's CFD kernels (see the module docstring), the fastest
+    of STEPS: a mean let one slow step of a shared machine through (one setup measured
+    twice came out 359 and 251 ms)."""
     numba.set_num_threads(threads)
     steady = dataclasses.replace(settings.steady, sweep_blocks=blocks)
     stepper = DualTimeStepper(op, settings.dual, COUPLING_DT_S, U0, steady)
@@ -52,12 +56,14 @@ def step_ms(op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, threads:
 
     one_step()
     used.clear()
-    started = time.perf_counter()
+    fastest = np.inf
     for _ in range(STEPS):
+        started = time.perf_counter()
         one_step()
+        fastest = min(fastest, time.perf_counter() - started)
     if len(set(used)) != 1 or used[0] != settings.dual.dual_subiterations:
         print(f"  ({threads} threads, {blocks} blocks: sub-iterations per step {used})")
-    return (time.perf_counter() - started) / STEPS * 1e3
+    return fastest * 1e3
 
 
 def renumbered(U: np.ndarray, source, target) -> np.ndarray:
@@ -78,9 +84,13 @@ def scaling(raw, op: SpatialOperator, settings: CfdSettings, U0: np.ndarray, blo
     cases = (("sequential", 1, sequential_op, renumbered(U0, op.mesh, streamwise)),
              ("blocks", blocks, op, U0))
     before = numba.get_num_threads()
+    table: dict[str, float] = {}
     try:
-        table = {f"{label}_{n}_threads": step_ms(on, settings, U, n, b)
-                 for label, b, on, U in cases for n in sorted({1, most})}
+        for _ in range(ROUNDS):
+            for label, b, on, U in cases:
+                for n in sorted({1, most}):
+                    key = f"{label}_{n}_threads"
+                    table[key] = min(table.get(key, np.inf), step_ms(on, settings, U, n, b))
     finally:
         numba.set_num_threads(before)
     return {k: round(v, 1) for k, v in table.items()}
