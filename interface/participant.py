@@ -118,6 +118,10 @@ class Participant:
     software: str = ""  # name and version, for the roster (default: the class name)
     # Observers that must see the last messages (the recorder) linger after the end.
     linger_s: float = 0.0
+    # An observer that attaches to a run already going: how long its links to the peers
+    # must stay unchanged before it subscribes (transport.await_settled_links), so that the
+    # first step it sees is followed by every later one. 0 for those started with the run.
+    settle_links_s: float = 0.0
 
     def setup(self, run: RunContext) -> None:
         """Called once after joining, before the initial stage."""

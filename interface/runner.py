@@ -60,6 +60,7 @@ LINGER_POLL_S = 0.05  # settled() may turn true with time alone (a quiet bus): p
 # Closing a session drops what its links have not sent yet: under load the leave (and an
 # observer's last messages) never reached a slow recorder. A moment for them to go out.
 CLOSE_GRACE_S = 0.2
+SETTLE_AT_MOST_S = 5.0  # a late observer's wait for its links (Participant.settle_links_s)
 HOLD_S = 2.0  # a message from a sender no status has named is refused after this long (statuses: 0.5 s)
 
 
@@ -194,6 +195,8 @@ class ParticipantRunner:
         with transport.open_session(self.listen, self.connect) as session:
             self.session = session
             token = session.liveliness().declare_token(topics.key(self.run_id, topics.alive(self.name)))
+            if self.participant.settle_links_s > 0:
+                transport.await_settled_links(session, self.participant.settle_links_s, SETTLE_AT_MOST_S)
             subs = self._subscribe(session)
             try:
                 status = self._take_part()

@@ -112,6 +112,22 @@ def declare_publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
         reliability=zenoh.Reliability.RELIABLE)
 
 
+def await_settled_links(session: zenoh.Session, quiet_s: float, at_most_s: float) -> int:
+    """Wait until this session's set of directly linked peers has not changed for `quiet_s`
+    (at most `at_most_s`); returns how many peers it has then. A newcomer to a running
+    network opens its links to the peers one by one, by gossip, and Zenoh can lose a
+    sample while they are being set up (a clearance monitor attached mid-run missed one
+    step's states, between two it got)."""
+    started = last_change = time.monotonic()
+    peers = set(map(str, session.info.peers_zid()))
+    while (now := time.monotonic()) - last_change < quiet_s and now - started < at_most_s:
+        time.sleep(0.02)
+        current = set(map(str, session.info.peers_zid()))
+        if current != peers:
+            peers, last_change = current, time.monotonic()
+    return len(peers)
+
+
 def free_tcp_port() -> int:
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
         s.bind(("127.0.0.1", 0))

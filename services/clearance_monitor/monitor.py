@@ -32,6 +32,7 @@ class ClearanceMonitor(Participant):
     observer = True
     software = "jettison clearance monitor"
     linger_s = 2.0  # the final status may overtake the last states: wait for them
+    settle_links_s = 0.5  # it attaches to runs already going (Participant.settle_links_s)
 
     def setup(self, run: RunContext) -> None:
         self.run = run
