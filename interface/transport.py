@@ -112,9 +112,9 @@ def declare_publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
         reliability=zenoh.Reliability.RELIABLE)
 
 
-def await_settled_links(session: zenoh.Session, quiet_s: float, at_most_s: float) -> int:
+def await_settled_links(session: zenoh.Session, quiet_s: float, at_most_s: float) -> None:
     """Wait until this session's set of directly linked peers has not changed for `quiet_s`
-    (at most `at_most_s`); returns how many peers it has then. A newcomer to a running
+    (at most `at_most_s`). A newcomer to a running
     network opens its links to the peers one by one, by gossip, and Zenoh can lose a
     sample while they are being set up (a clearance monitor attached mid-run missed one
     step's states, between two it got)."""
@@ -125,7 +125,6 @@ def await_settled_links(session: zenoh.Session, quiet_s: float, at_most_s: float
         current = set(map(str, session.info.peers_zid()))
         if current != peers:
             peers, last_change = current, time.monotonic()
-    return len(peers)
 
 
 def free_tcp_port() -> int:

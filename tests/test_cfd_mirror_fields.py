@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 
 from jettison.scenario import load_scenario
-from jettison.services.cfd.coupled.mirror_fields import mirror_surface, mirror_volume, y_images
+from jettison.services.cfd.coupled.mirror_fields import mirror_surface, mirror_volume
 from jettison.services.cfd.mesh.generate import generate_mesh
+from jettison.services.cfd.mesh.mirror import y_partners
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 
@@ -70,7 +71,7 @@ def _volumes(corners: np.ndarray) -> np.ndarray:
 
 def test_the_completed_wall_surface_is_the_half_domains(meshes):
     quarter, half = meshes
-    completed = mirror_surface(_walls(quarter), y_images(quarter.images))
+    completed = mirror_surface(_walls(quarter), y_partners(quarter.images))
     expected = _walls(half)
     assert list(completed["body_names"]) == list(expected["body_names"]) == [
         "booster_left", "booster_right", "core"]

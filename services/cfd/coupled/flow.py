@@ -26,6 +26,7 @@ from ..euler.gas import free_stream_from_flow
 from ..euler.loads import integrate_loads, loaded_bodies, wall_pressure
 from ..euler.residual import SpatialOperator
 from ..mesh.finite_volume import SYMMETRY, WALL
+from ..mesh.mirror import y_partners
 from ..motion.moving_mesh import MovingMesh, Poses
 from ..motion.watch import Decision, WatchSettings
 from ..settings import CfdSettings
@@ -33,7 +34,7 @@ from ..time.ale_dual import AleDualTimeStepper
 from ..time.implicit import ImplicitUpdate
 from ..time.settled import monitor_for, probe_for
 from ..time.steady import SteadySolver, steady_record
-from .mirror_fields import mirror_surface, y_images
+from .mirror_fields import mirror_surface
 
 
 @dataclass
@@ -201,7 +202,7 @@ class CoupledFlow:
         body_of_patch = np.array([names.index(p.body) if p.kind == "wall" else -1 for p in m.patches])
         out["body_index"] = body_of_patch[m.face_patch[wall]].astype(np.int32)
         out["body_names"] = np.array(names)
-        return mirror_surface(out, y_images(m.images)) if self.reduced_in_y else out
+        return mirror_surface(out, y_partners(m.images)) if self.reduced_in_y else out
 
     def slice_z0(self) -> dict[str, np.ndarray]:
         """The symmetry plane z = 0 (a half domain's symmetry_z faces) as a surface, with

@@ -21,7 +21,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..mesh.mirror import PLANE_TOLERANCE
-from ..mesh.raw import MirrorImage
 
 Y_MIRROR = np.array([1.0, -1.0, 1.0])
 
@@ -34,15 +33,10 @@ def _on_the_plane(points: np.ndarray) -> np.ndarray:
     return out
 
 
-def y_images(images: dict[str, MirrorImage]) -> dict[str, str]:
-    """Meshed body -> the body left out as its mirror image about y alone."""
-    return {image.meshed: name for name, image in images.items() if image.planes == ("y",)}
-
-
 def mirror_surface(surface: dict[str, np.ndarray], image_of: dict[str, str] | None = None) -> dict:
     """A surface of flow._faces (and, with image_of, its body_index/body_names) with its
-    mirror image about y = 0 appended; a body's image is image_of's name for it, else
-    itself (a body cut by the plane)."""
+    mirror image about y = 0 appended; a body's image is image_of's name for it
+    (mesh/mirror.py y_partners), else itself (a body cut by the plane)."""
     points, triangles = _on_the_plane(surface["points_m"]), surface["triangles"]
     out = dict(surface)
     out["points_m"] = np.ascontiguousarray(np.vstack([points, points * Y_MIRROR]))

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .raw import Patch, RawMesh
+from .raw import MirrorImage, Patch, RawMesh
 
 AXIS = 1  # y
 PLANE_TOLERANCE = 1e-9  # m: gmsh puts the nodes of the plane y = 0 at |y| of ~1e-16
@@ -56,11 +56,16 @@ def mirror_about_y(half: RawMesh) -> RawMesh:
                    boundary_part=parts, part_names=half.part_names)
 
 
+def y_partners(images: dict[str, MirrorImage]) -> dict[str, str]:
+    """Meshed body -> the body left out as its mirror image about y alone."""
+    return {image.meshed: name for name, image in images.items() if image.planes == ("y",)}
+
+
 def _whole_patches(half: RawMesh, plane_patch: int) -> tuple[list[Patch], np.ndarray, np.ndarray]:
     """The whole mesh's patches (the half's without the plane y = 0, plus one wall per
     left-out partner) and, per patch of the half, its index there and the index of the
     patch its mirror image takes."""
-    partner = {image.meshed: name for name, image in half.images.items() if image.planes == ("y",)}
+    partner = y_partners(half.images)
     leftover = sorted(name for name, image in half.images.items() if image.planes != ("y",))
     if leftover:
         raise ValueError(f"mirror_about_y: bodies {leftover} are images about other planes "
