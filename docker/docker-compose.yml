@@ -67,6 +67,8 @@ services:
       <<: *environment
       # Compiled Numba kernels and converged t0 flows outlive the container: without
       # this every run recompiles (~1 min) and re-converges its t0 flow (~5 min, coarse).
+      # The kernels go to /cache/numba/<hash of the services' source> (services/kernel_cache.py),
+      # so a rebuilt image with changed code never runs the old kernels.
       NUMBA_CACHE_DIR: /cache/numba
       JETTISON_CACHE_DIR: /cache
     volumes:

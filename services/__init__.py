@@ -2,7 +2,12 @@
 
 Each name maps to `module:Class` of a Participant subclass, imported only when
 that service starts, so that naming one does not import the others' libraries.
+Their numba kernels are cached per version of this package's source (kernel_cache.py).
 """
+
+from .kernel_cache import select_kernel_cache
+
+select_kernel_cache()
 
 BUILTIN = {
     "recorder": "jettison.services.recorder.recorder:Recorder",
