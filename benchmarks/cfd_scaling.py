@@ -8,7 +8,9 @@ t0 flow, the fastest step of ROUNDS rounds over every configuration in turn. Mea
 on 1 thread and on every thread, with sweep blocks on the mesh
 numbered in blocks (as the solver numbers it then) and with the sequential sweeps
 (sweep_blocks = 1, the baseline) on the same mesh numbered streamwise, so that the
-speed-up from threads and the blocks' share of it come from one run.
+speed-up from threads and the blocks' share of it come from one run. (Since 26
+December the sequential sweeps run on every thread with the same bits,
+time/shared_sweeps.py: benchmarks/coupled_step.py sets them against one thread's.)
 """
 
 from __future__ import annotations

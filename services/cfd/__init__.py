@@ -13,9 +13,11 @@ Each room, and what it is (see docs/numerics.md for the equations):
 - limiters/        slope limiters by name: venkatakrishnan.py, barth_jespersen.py
 - gradients/       least-squares gradients on a stencil by name (stencil.py) and the
                    pieces they share with remesh/ (least_squares.py)
-- time/            steady.py (local dt, implicit.py: LU-SGS in lusgs.py), explicit.py
+- time/            steady.py (local dt, implicit.py: LU-SGS in lusgs.py; block.py; the
+                   sweeps shared by threads, sweep_blocks.py, shared_sweeps.py), explicit.py
                    (SSP-RK3), dual.py (BDF2 dual time), ale_dual.py (moving mesh),
                    predictors.py (start of the sub-iterations, by name)
+- threads/         what threads that wait on each other need: atomics, the gate
 - motion/          the mesh following the bodies (deformation, GCL grid speeds, watch)
 - remesh/          regeneration and the conservative transfer of the flow
 - coupled/         one run's flow, one coupling step at a time (no bus code)

@@ -16,7 +16,8 @@ dU = 0): one pass is block LU-SGS; supersonic flow is nearly solved by the forwa
 pass. The diagonal blocks are LU-factorised once per step (partial pivoting).
 The face Jacobians and the factorisation run in parallel, and so do the sweeps, by
 blocks of cells (sweep_blocks.py: Gauss–Seidel inside a block, the pass's starting
-values across blocks; one block is the sequential sweep).
+values across blocks) or, with one block, by shares of the sequential sweep that give
+its bits (shared_sweeps.py).
 """
 
 from __future__ import annotations
@@ -27,6 +28,15 @@ from numba import njit, prange
 from ..euler.jacobian import face_jacobians
 from ..euler.residual import SpatialOperator
 from .implicit import _direction, relaxed_update
+from .shared_sweeps import (
+    SharedSweepWork,
+    await_neighbour,
+    cell_swept,
+    from_slots,
+    parties,
+    sweep_cell,
+    take_part,
+)
 from .sweep_blocks import copy_or_zero, sweep_blocks
 
 
@@ -144,6 +154,8 @@ class BlockImplicitUpdate:
     def __init__(self, op: SpatialOperator, sweeps: int, max_change: float, blocks: int = 1):
         self.op, self.sweeps, self.max_change = op, sweeps, max_change
         self.blocks = sweep_blocks(op.mesh.cell_centroid, _direction(op), blocks)
+        self.shared = (SharedSweepWork(op.mesh.cell_centroid, _direction(op))
+                       if self.blocks.n_blocks == 1 else None)
         m, nf = op.mesh.n_cells, op.mesh.n_faces
         self.jac = np.zeros((nf, 2, 5, 5))
         self.D = np.zeros((m, 5, 5))
@@ -164,10 +176,16 @@ class BlockImplicitUpdate:
         m = self.op.mesh
         self.jacobians(U)
         factor_diagonal(self.jac, sigma / self.local, m.cell_faces, m.cell_face_sign, self.D, self.pivot)
-        k = self.blocks
-        block_gauss_seidel(k.order, k.start, k.block_of, R, self.jac, self.D, self.pivot,
-                           m.cell_neighbours, m.cell_faces, m.cell_face_sign, self.sweeps, self.dU,
-                           self.dU_start)
+        system = (R, self.jac, self.D, self.pivot, m.cell_neighbours, m.cell_faces, m.cell_face_sign,
+                  self.sweeps)
+        if self.shared is not None:
+            w, k = self.shared, self.shared.shares
+            w.sweep(lambda alone: block_gauss_seidel_shared(k.cells, k.start, k.slot, k.share_of, k.rank,
+                                                            k.streamwise, alone, w.gate, w.progress, *system,
+                                                            w.dU_slots, self.dU_start, self.dU))
+        else:
+            k = self.blocks
+            block_gauss_seidel(k.order, k.start, k.block_of, *system, self.dU, self.dU_start)
         return self.dU
 
     def __call__(self, U: np.ndarray, R: np.ndarray, sigma: np.ndarray) -> bool:
@@ -175,3 +193,59 @@ class BlockImplicitUpdate:
         dU = self.solve(U, R, sigma)
         adapt_local_cfl(dU, self.dU_before, U, self.op.gamma, self.local)
         return relaxed_update(U, dU, self.op.gamma, self.max_change) > 1e-3 * U.shape[0]
+
+
+@njit(cache=True, inline="always")
+def _shared_cell(i, k, done, forward, me, start, slot, share_of, rank, progress, seen, R, jac, D, pivot,
+                 cell_neighbours, cell_faces, cell_face_sign, dU_slots, dU_before_pass, b):
+    """Cell i's new dU into slot k, after `done` cells of this thread: earlier
+    neighbours' new values (awaited when another share's), later ones' from the pass
+    before."""
+    for v in range(5):
+        b[v] = -R[i, v]
+    for q in range(4):
+        j = cell_neighbours[i, q]
+        if j < 0:
+            continue
+        x = dU_before_pass
+        if (rank[j] < rank[i]) == forward:
+            await_neighbour(j, me, done, forward, share_of, slot, start, progress, seen)
+            x = dU_slots
+        f = cell_faces[i, q]
+        side, sign = (1, 1.0) if cell_face_sign[i, q] > 0.0 else (0, -1.0)
+        sj = slot[j]
+        for r in range(5):
+            acc = 0.0
+            for c in range(5):
+                acc += jac[f, side, r, c] * x[sj, c]
+            b[r] -= sign * acc
+    _lu5_solve(D, pivot, i, b, dU_slots, k)
+
+
+@njit(cache=True, parallel=True)
+def block_gauss_seidel_shared(cells, start, slot, share_of, rank, streamwise, alone, gate, progress, R,
+                              jac, D, pivot, cell_neighbours, cell_faces, cell_face_sign, sweeps,
+                              dU_slots, dU_before_pass, dU):
+    """block_gauss_seidel with one block, its shares swept by as many threads, bit for bit
+    the same (shared_sweeps.py); alone: one thread sweeps all. A neighbour later in the
+    pass enters with its value from the pass before (dU_before_pass, which it holds in the
+    sequential sweep too), an earlier one with its new value, once published. The update
+    goes to dU_slots (slot order) and then to dU (cell order)."""
+    dU_slots[:] = 0.0
+    for _ in range(sweeps):
+        for direction in range(2):
+            forward = direction == 0
+            copy_or_zero(dU_slots, dU_before_pass, False)
+            gate[:] = 0
+            progress[:] = 0
+            for s in prange(parties(alone, start)):
+                me, count = take_part(s, alone, gate, start, R.shape[0])
+                seen = np.zeros(start.shape[0] - 1, np.int64)
+                b = np.empty(5)
+                for n in range(count):
+                    i, k = sweep_cell(n, forward, me, start, cells, streamwise, slot)
+                    _shared_cell(i, k, n, forward, me, start, slot, share_of, rank, progress, seen, R,
+                                 jac, D, pivot, cell_neighbours, cell_faces, cell_face_sign, dU_slots,
+                                 dU_before_pass, b)
+                    cell_swept(progress, me, n + 1, count)
+    from_slots(dU_slots, slot, dU)

@@ -10,7 +10,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..euler.residual import SpatialOperator
-from .lusgs import lusgs_sweeps
+from .lusgs import lusgs_shared_sweeps, lusgs_sweeps
+from .shared_sweeps import SharedSweepWork
 from .sweep_blocks import sweep_blocks
 
 
@@ -48,11 +49,14 @@ def relaxed_update(U, dU, gamma, max_change):
 
 
 class ImplicitUpdate:
-    """LU-SGS + relaxed update on one operator's mesh, sweeping cells downstream first."""
+    """LU-SGS + relaxed update on one operator's mesh, sweeping cells downstream first:
+    with one sweep block, the sequential sweeps on every thread (shared_sweeps.py)."""
 
     def __init__(self, op: SpatialOperator, omega: float, max_change: float, blocks: int = 1):
         self.op, self.omega, self.max_change = op, omega, max_change
         self.blocks = sweep_blocks(op.mesh.cell_centroid, _direction(op), blocks)
+        self.shared = (SharedSweepWork(op.mesh.cell_centroid, _direction(op))
+                       if self.blocks.n_blocks == 1 else None)
         self.dU = np.zeros((op.mesh.n_cells, 5))
         self.dU_start = np.zeros_like(self.dU)
 
@@ -60,10 +64,17 @@ class ImplicitUpdate:
         """U += a dU in place; True if more than 0.1 % of the cells had to be limited
         (the caller then lowers the CFL)."""
         op, m = self.op, self.op.mesh
-        k = self.blocks
-        lusgs_sweeps(k.order, k.start, k.block_of, k.rank, U, R, diagonal, m.cell_neighbours,
-                     m.cell_faces, m.cell_face_sign, m.face_normal, m.face_area, op.face_lambda,
-                     op.face_vgn, self.omega, op.gamma, self.dU, self.dU_start)
+        geometry = (m.cell_neighbours, m.cell_faces, m.cell_face_sign, m.face_normal, m.face_area,
+                    op.face_lambda, op.face_vgn, self.omega, op.gamma)
+        if self.shared is not None:
+            w, k = self.shared, self.shared.shares
+            w.sweep(lambda alone: lusgs_shared_sweeps(k.cells, k.start, k.slot, k.share_of, k.rank,
+                                                      k.streamwise, alone, w.gate, w.progress, U, R,
+                                                      diagonal, *geometry, w.dU_slots, self.dU))
+        else:
+            k = self.blocks
+            lusgs_sweeps(k.order, k.start, k.block_of, k.rank, U, R, diagonal, *geometry, self.dU,
+                         self.dU_start)
         return relaxed_update(U, self.dU, op.gamma, self.max_change) > 1e-3 * U.shape[0]
 
 

@@ -11,26 +11,28 @@ Backward sweep (j later than i):
   dU_i = dU*_i - D_i^{-1} sum_{j>i} (A_f/2) (dF_j - omega lambda_f dU_j)
 A sweep is sequential by nature; ordering cells along the flow makes the forward sweep
 nearly exact for supersonic flow. Threads share it by blocks of cells (sweep_blocks.py:
-Gauss–Seidel inside a block, the pass's starting values across blocks; one block is
-the sequential sweep). n_ij points out of cell i.
+Gauss–Seidel inside a block, the pass's starting values across blocks), or, with one
+block, by shares of the sequential sweep that give its bits (shared_sweeps.py).
+n_ij points out of cell i.
 """
 
 import numpy as np
 from numba import njit, prange
 
 from ..flux.euler import normal_flux
+from .shared_sweeps import await_neighbour, cell_swept, from_slots, parties, sweep_cell, take_part
 from .sweep_blocks import copy_or_zero
 
 
 @njit(cache=True, inline="always")
-def _offdiag(U, dU, j, nx, ny, nz, vgn, area, lam, omega, gamma, acc):
-    """acc += (A/2) (F_n(U_j + dU_j) - F_n(U_j) - omega lambda dU_j)."""
-    f1 = normal_flux(U[j, 0] + dU[j, 0], U[j, 1] + dU[j, 1], U[j, 2] + dU[j, 2],
-                     U[j, 3] + dU[j, 3], U[j, 4] + dU[j, 4], nx, ny, nz, vgn, gamma)
+def _offdiag(U, j, dU, q, nx, ny, nz, vgn, area, lam, omega, gamma, acc):
+    """acc += (A/2) (F_n(U_j + dU_j) - F_n(U_j) - omega lambda dU_j), dU_j = dU[q]."""
+    f1 = normal_flux(U[j, 0] + dU[q, 0], U[j, 1] + dU[q, 1], U[j, 2] + dU[q, 2],
+                     U[j, 3] + dU[q, 3], U[j, 4] + dU[q, 4], nx, ny, nz, vgn, gamma)
     f0 = normal_flux(U[j, 0], U[j, 1], U[j, 2], U[j, 3], U[j, 4], nx, ny, nz, vgn, gamma)
     h = 0.5 * area
     for v in range(5):
-        acc[v] += h * (f1[v] - f0[v] - omega * lam * dU[j, v])
+        acc[v] += h * (f1[v] - f0[v] - omega * lam * dU[q, v])
 
 
 @njit(cache=True, parallel=True)
@@ -55,7 +57,7 @@ def lusgs_sweeps(order, start, block_of, rank, U, R, D, cell_neighbours, cell_fa
                     if (sweep == 0 and rank[j] < rank[i]) or (sweep == 1 and rank[j] > rank[i]):
                         f = cell_faces[i, k]
                         s = cell_face_sign[i, k]
-                        _offdiag(U, dU if block_of[j] == b else dU_start, j, s * face_normal[f, 0],
+                        _offdiag(U, j, dU if block_of[j] == b else dU_start, j, s * face_normal[f, 0],
                                  s * face_normal[f, 1], s * face_normal[f, 2], s * face_vgn[f],
                                  face_area[f], face_lambda[f], omega, gamma, acc)
                 inv = 1.0 / D[i]
@@ -65,3 +67,39 @@ def lusgs_sweeps(order, start, block_of, rank, U, R, D, cell_neighbours, cell_fa
                 else:
                     for v in range(5):
                         dU[i, v] -= acc[v] * inv
+
+
+@njit(cache=True, parallel=True)
+def lusgs_shared_sweeps(cells, start, slot, share_of, rank, streamwise, alone, gate, progress, U, R, D,
+                        cell_neighbours, cell_faces, cell_face_sign, face_normal, face_area, face_lambda,
+                        face_vgn, omega, gamma, dU_slots, dU):
+    """The sequential sweep pair (lusgs_sweeps with one block), its shares swept by as many
+    threads, bit for bit the same (shared_sweeps.py); alone: one thread sweeps all. The
+    update goes to dU_slots (slot order) and then to dU (cell order)."""
+    for sweep in range(2):
+        forward = sweep == 0
+        gate[:] = 0
+        progress[:] = 0
+        for s in prange(parties(alone, start)):
+            me, count = take_part(s, alone, gate, start, U.shape[0])
+            seen = np.zeros(start.shape[0] - 1, np.int64)
+            acc = np.empty(5)
+            for n in range(count):
+                i, k = sweep_cell(n, forward, me, start, cells, streamwise, slot)
+                for v in range(5):
+                    acc[v] = 0.0
+                for q in range(4):
+                    j = cell_neighbours[i, q]
+                    if j < 0 or (rank[j] < rank[i]) != forward:
+                        continue
+                    await_neighbour(j, me, n, forward, share_of, slot, start, progress, seen)
+                    f = cell_faces[i, q]
+                    sg = cell_face_sign[i, q]
+                    _offdiag(U, j, dU_slots, slot[j], sg * face_normal[f, 0], sg * face_normal[f, 1],
+                             sg * face_normal[f, 2], sg * face_vgn[f], face_area[f], face_lambda[f],
+                             omega, gamma, acc)
+                inv = 1.0 / D[i]
+                for v in range(5):
+                    dU_slots[k, v] = (-R[i, v] - acc[v]) * inv if forward else dU_slots[k, v] - acc[v] * inv
+                cell_swept(progress, me, n + 1, count)
+    from_slots(dU_slots, slot, dU)

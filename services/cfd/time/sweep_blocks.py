@@ -10,7 +10,8 @@ its neighbour's value as it was at the start of the pass (block Jacobi between t
 slabs, Gauss–Seidel inside them).
 
 The result depends on the slabs, never on the threads: a run gives the same bits on
-any number of cores. One block is the plain sequential sweep, bit for bit.
+any number of cores. One block is the plain sequential sweep, bit for bit, and its
+threads share it without changing a bit (shared_sweeps.py).
 """
 
 from __future__ import annotations

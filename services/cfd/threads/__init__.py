@@ -1,0 +1,1 @@
+"""What the CFD kernels need to share work between threads beyond numba's prange."""
