@@ -31,6 +31,7 @@ from .implicit import _direction, relaxed_update
 from .shared_sweeps import (
     SharedSweepWork,
     await_neighbour,
+    begin_pass,
     cell_swept,
     from_slots,
     parties,
@@ -95,6 +96,18 @@ def _lu5_solve(D, pivot, c, b, x, i):
         x[i, v] = b[v]
 
 
+@njit(cache=True, inline="always")
+def _subtract_neighbour(b, jac, f, face_sign, x, q):
+    """b -= O x[q]: the off-diagonal block towards the cell across face f (+J_R,f if the
+    cell owns f, face_sign > 0; -J_L,f otherwise) times that neighbour's dU, x[q]."""
+    side, sign = (1, 1.0) if face_sign > 0.0 else (0, -1.0)
+    for r in range(5):
+        acc = 0.0
+        for c in range(5):
+            acc += jac[f, side, r, c] * x[q, c]
+        b[r] -= sign * acc
+
+
 @njit(cache=True, parallel=True)
 def block_gauss_seidel(order, start, block_of, R, jac, D, pivot, cell_neighbours, cell_faces,
                        cell_face_sign, sweeps, dU, dU_start):
@@ -117,14 +130,8 @@ def block_gauss_seidel(order, start, block_of, R, jac, D, pivot, cell_neighbours
                         j = cell_neighbours[i, s]
                         if j < 0:
                             continue
-                        f = cell_faces[i, s]
-                        side, sign = (1, 1.0) if cell_face_sign[i, s] > 0.0 else (0, -1.0)
                         x = dU if block_of[j] == blk else dU_start
-                        for r in range(5):
-                            acc = 0.0
-                            for k in range(5):
-                                acc += jac[f, side, r, k] * x[j, k]
-                            b[r] -= sign * acc
+                        _subtract_neighbour(b, jac, cell_faces[i, s], cell_face_sign[i, s], x, j)
                     _lu5_solve(D, pivot, i, b, dU, i)
 
 
@@ -211,14 +218,7 @@ def _shared_cell(i, k, done, forward, me, start, slot, share_of, rank, progress,
         if (rank[j] < rank[i]) == forward:
             await_neighbour(j, me, done, forward, share_of, slot, start, progress, seen)
             x = dU_slots
-        f = cell_faces[i, q]
-        side, sign = (1, 1.0) if cell_face_sign[i, q] > 0.0 else (0, -1.0)
-        sj = slot[j]
-        for r in range(5):
-            acc = 0.0
-            for c in range(5):
-                acc += jac[f, side, r, c] * x[sj, c]
-            b[r] -= sign * acc
+        _subtract_neighbour(b, jac, cell_faces[i, q], cell_face_sign[i, q], x, slot[j])
     _lu5_solve(D, pivot, i, b, dU_slots, k)
 
 
@@ -236,8 +236,7 @@ def block_gauss_seidel_shared(cells, start, slot, share_of, rank, streamwise, al
         for direction in range(2):
             forward = direction == 0
             copy_or_zero(dU_slots, dU_before_pass, False)
-            gate[:] = 0
-            progress[:] = 0
+            begin_pass(gate, progress)
             for s in prange(parties(alone, start)):
                 me, count = take_part(s, alone, gate, start, R.shape[0])
                 seen = np.zeros(start.shape[0] - 1, np.int64)

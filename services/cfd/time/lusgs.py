@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..flux.euler import normal_flux
-from .shared_sweeps import await_neighbour, cell_swept, from_slots, parties, sweep_cell, take_part
+from .shared_sweeps import await_neighbour, begin_pass, cell_swept, from_slots, parties, sweep_cell, take_part
 from .sweep_blocks import copy_or_zero
 
 
@@ -78,8 +78,7 @@ def lusgs_shared_sweeps(cells, start, slot, share_of, rank, streamwise, alone, g
     update goes to dU_slots (slot order) and then to dU (cell order)."""
     for sweep in range(2):
         forward = sweep == 0
-        gate[:] = 0
-        progress[:] = 0
+        begin_pass(gate, progress)
         for s in prange(parties(alone, start)):
             me, count = take_part(s, alone, gate, start, U.shape[0])
             seen = np.zeros(start.shape[0] - 1, np.int64)

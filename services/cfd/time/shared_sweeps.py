@@ -132,6 +132,13 @@ def from_slots(values_in_slots, slot, out):
 
 
 @njit(cache=True, inline="always")
+def begin_pass(gate, progress):
+    """Zero the gate and the progress counters before a pass's parallel loop."""
+    gate[:] = 0
+    progress[:] = 0
+
+
+@njit(cache=True, inline="always")
 def parties(alone, start):
     """How many iterations the parallel loop of a shared sweep has."""
     return 1 if alone else start.shape[0] - 1
